@@ -1,0 +1,1 @@
+"""bevgraph: battery-electric-vehicle concept design as an equation graph with units."""

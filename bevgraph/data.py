@@ -1,0 +1,259 @@
+"""Motor maps and drive cycles: the tables the simulators read.
+
+bevgraph's own text format (written by ``scripts/convert_reference.py``) is line-based:
+``# key: value`` header lines, then sections ``[name] unit unit ...`` followed by rows of
+numbers. A user's ``.mat`` file with the legacy study's variable names loads too.
+"""
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+DATA_DIR = Path(__file__).resolve().parent / "_data"
+if not DATA_DIR.is_dir():  # editable install / source checkout
+    DATA_DIR = Path(__file__).resolve().parents[1] / "data"
+
+
+class DataError(ValueError):
+    """A motor map or drive cycle file that cannot be read."""
+
+
+@dataclass(frozen=True, eq=False)
+class MotorMap:
+    """Peak-torque curve and efficiency map of one motor + inverter.
+
+    peak_speed [rad/s], peak_torque [N*m]: the peak-torque curve (end values held, zero above
+    the last speed). map_torque [N*m] (rows) x map_speed [rad/s] (columns): efficiency [-].
+    """
+
+    name: str
+    peak_speed: np.ndarray
+    peak_torque: np.ndarray
+    map_speed: np.ndarray
+    map_torque: np.ndarray
+    efficiency: np.ndarray
+
+    def __post_init__(self):
+        for field in ("peak_speed", "peak_torque", "map_speed", "map_torque", "efficiency"):
+            arr = np.ascontiguousarray(getattr(self, field), dtype=float)
+            arr.setflags(write=False)
+            object.__setattr__(self, field, arr)
+        if self.efficiency.shape != (self.map_torque.size, self.map_speed.size):
+            raise DataError(f"motor {self.name}: efficiency map is {self.efficiency.shape}, "
+                            f"expected {(self.map_torque.size, self.map_speed.size)} (torque x speed)")
+        if self.peak_speed.size != self.peak_torque.size or self.peak_speed.size < 2:
+            raise DataError(f"motor {self.name}: peak-torque curve needs matching speed and torque columns")
+        for label, axis in (("peak speed", self.peak_speed), ("map speed", self.map_speed),
+                            ("map torque", self.map_torque)):
+            if not np.all(np.diff(axis) > 0):
+                raise DataError(f"motor {self.name}: {label} breakpoints must increase strictly")
+        if not (np.all(np.isfinite(self.efficiency)) and np.all(np.isfinite(self.peak_torque))):
+            raise DataError(f"motor {self.name}: non-finite values in the map")
+
+    @property
+    def max_speed(self) -> float:
+        """Cut-off speed [rad/s]: no torque above it."""
+        return float(self.peak_speed[-1])
+
+    @property
+    def max_torque(self) -> float:
+        """Largest peak torque [N*m]."""
+        return float(self.peak_torque.max())
+
+    def fingerprint(self) -> str:
+        h = hashlib.sha256(self.name.encode())
+        for arr in (self.peak_speed, self.peak_torque, self.map_speed, self.map_torque, self.efficiency):
+            h.update(arr.tobytes())
+        return h.hexdigest()
+
+    def __repr__(self) -> str:
+        return f"MotorMap({self.name!r}, peak {self.max_torque:g} N*m, cut-off {self.max_speed:g} rad/s)"
+
+
+@dataclass(frozen=True, eq=False)
+class DriveCycle:
+    """A speed trace: time [s] and speed [m/s], linearly interpolated, repeated by the range run."""
+
+    name: str
+    time: np.ndarray
+    speed: np.ndarray
+
+    def __post_init__(self):
+        for field in ("time", "speed"):
+            arr = np.ascontiguousarray(getattr(self, field), dtype=float)
+            arr.setflags(write=False)
+            object.__setattr__(self, field, arr)
+        if self.time.size != self.speed.size or self.time.size < 2:
+            raise DataError(f"cycle {self.name}: time and speed need the same length (>= 2)")
+        if not np.all(np.diff(self.time) > 0):
+            raise DataError(f"cycle {self.name}: time must increase strictly")
+        if not (np.all(np.isfinite(self.speed)) and np.all(self.speed >= 0)):
+            raise DataError(f"cycle {self.name}: speeds must be finite and >= 0")
+
+    @property
+    def period(self) -> float:
+        """Repeat period [s]: the last time stamp (the legacy cycle runs t = 1 ... 600 s)."""
+        return float(self.time[-1])
+
+    @property
+    def distance(self) -> float:
+        """Length of one lap [m] (trapezoidal)."""
+        return float(np.trapezoid(self.speed, self.time))
+
+    def fingerprint(self) -> str:
+        h = hashlib.sha256(self.name.encode())
+        h.update(self.time.tobytes())
+        h.update(self.speed.tobytes())
+        return h.hexdigest()
+
+    def __repr__(self) -> str:
+        return f"DriveCycle({self.name!r}, {self.period:g} s, {self.distance / 1000:.4g} km)"
+
+
+# ---------------------------------------------------------------- text format
+
+def _fmt(x: float) -> str:
+    return repr(float(x))
+
+
+def write_motor(motor: MotorMap, path: Path, source: str = "") -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    lines = ["# bevgraph motor map v1", f"# name: {motor.name}"]
+    if source:
+        lines.append(f"# source: {source}")
+    lines.append("[peak_torque] rad/s N*m")
+    lines += [f"{_fmt(w)} {_fmt(t)}" for w, t in zip(motor.peak_speed, motor.peak_torque)]
+    lines.append("[map_speed] rad/s")
+    lines.append(" ".join(_fmt(w) for w in motor.map_speed))
+    lines.append("[map_torque] N*m")
+    lines.append(" ".join(_fmt(t) for t in motor.map_torque))
+    lines.append("[efficiency] 1  # rows: map_torque, columns: map_speed")
+    lines += [" ".join(_fmt(e) for e in row) for row in motor.efficiency]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def write_cycle(cycle: DriveCycle, path: Path, source: str = "") -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    lines = ["# bevgraph drive cycle v1", f"# name: {cycle.name}"]
+    if source:
+        lines.append(f"# source: {source}")
+    lines.append("[trace] s km/h")
+    lines += [f"{_fmt(t)} {_fmt(v * 3.6)}" for t, v in zip(cycle.time, cycle.speed)]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _read_sections(path: Path) -> tuple[dict[str, str], dict[str, tuple[list[str], np.ndarray]]]:
+    header: dict[str, str] = {}
+    sections: dict[str, tuple[list[str], list[list[float]]]] = {}
+    current = None
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise DataError(f"cannot read {path}: {exc.strerror}") from None
+    for lineno, raw in enumerate(text.splitlines(), 1):
+        line = raw.split("#", 1)[0].strip() if not raw.startswith("#") else ""
+        if raw.startswith("#"):
+            key, sep, val = raw[1:].partition(":")
+            if sep:
+                header[key.strip()] = val.strip()
+            continue
+        if not line:
+            continue
+        if line.startswith("["):
+            name, _, units = line[1:].partition("]")
+            current = name.strip()
+            sections[current] = (units.split(), [])
+            continue
+        if current is None:
+            raise DataError(f"{path}:{lineno}: data before the first [section]")
+        try:
+            sections[current][1].append([float(tok) for tok in line.split()])
+        except ValueError:
+            raise DataError(f"{path}:{lineno}: not a row of numbers: {line[:40]!r}") from None
+    out = {}
+    for name, (units, rows) in sections.items():
+        widths = {len(r) for r in rows}
+        if len(widths) != 1:
+            raise DataError(f"{path}: section [{name}] has rows of different lengths")
+        out[name] = (units, np.array(rows, dtype=float))
+    return header, out
+
+
+def _expect_units(path: Path, sections, name: str, units: list[str]) -> np.ndarray:
+    if name not in sections:
+        raise DataError(f"{path}: missing section [{name}]")
+    got, values = sections[name]
+    if got != units:
+        raise DataError(f"{path}: section [{name}] has units {' '.join(got) or '(none)'}, expected {' '.join(units)}")
+    return values
+
+
+def read_motor(path: str | Path, name: str | None = None) -> MotorMap:
+    """Load a motor map from bevgraph's text format or a legacy-layout ``.mat`` file."""
+    path = Path(path)
+    if path.suffix.lower() == ".mat":
+        return read_mat_motor(path, name=name or path.stem)
+    header, sec = _read_sections(path)
+    peak = _expect_units(path, sec, "peak_torque", ["rad/s", "N*m"])
+    if peak.shape[1] != 2:
+        raise DataError(f"{path}: [peak_torque] needs two columns (speed, torque)")
+    return MotorMap(
+        name=name or header.get("name", path.stem),
+        peak_speed=peak[:, 0], peak_torque=peak[:, 1],
+        map_speed=_expect_units(path, sec, "map_speed", ["rad/s"]).ravel(),
+        map_torque=_expect_units(path, sec, "map_torque", ["N*m"]).ravel(),
+        efficiency=_expect_units(path, sec, "efficiency", ["1"]),
+    )
+
+
+def read_cycle(path: str | Path, name: str | None = None) -> DriveCycle:
+    """Load a drive cycle from bevgraph's text format or a legacy-layout ``.mat`` file."""
+    path = Path(path)
+    if path.suffix.lower() == ".mat":
+        return read_mat_cycle(path, name=name or path.stem)
+    header, sec = _read_sections(path)
+    trace = _expect_units(path, sec, "trace", ["s", "km/h"])
+    if trace.shape[1] != 2:
+        raise DataError(f"{path}: [trace] needs two columns (time, speed)")
+    return DriveCycle(name=name or header.get("name", path.stem), time=trace[:, 0], speed=trace[:, 1] / 3.6)
+
+
+def _loadmat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
+    from scipy.io import loadmat  # only needed for .mat input
+
+    try:
+        # mat_dtype=True: the study stored doubles in uint16 containers; without it they round
+        raw = loadmat(path, mat_dtype=True)
+    except (OSError, ValueError, NotImplementedError) as exc:
+        raise DataError(f"cannot read {path}: {exc}") from None
+    missing = [k for k in keys if k not in raw]
+    if missing:
+        raise DataError(f"{path}: missing variable(s) {', '.join(missing)}")
+    return {k: np.asarray(raw[k], dtype=float) for k in keys}
+
+
+def read_mat_motor(path: Path, name: str) -> MotorMap:
+    d = _loadmat(Path(path), ("EM_Omega_Max", "EM_Torque_Max", "EM_Omega_Map", "EM_Torque_Map", "EM_Efficiency"))
+    return MotorMap(name=name, peak_speed=d["EM_Omega_Max"].ravel(), peak_torque=d["EM_Torque_Max"].ravel(),
+                    map_speed=d["EM_Omega_Map"].ravel(), map_torque=d["EM_Torque_Map"].ravel(),
+                    efficiency=d["EM_Efficiency"])
+
+
+def read_mat_cycle(path: Path, name: str) -> DriveCycle:
+    d = _loadmat(Path(path), ("t_cyc", "v_cyc"))
+    return DriveCycle(name=name, time=d["t_cyc"].ravel(), speed=d["v_cyc"].ravel() / 3.6)
+
+
+def builtin_motor(name: str) -> MotorMap:
+    return read_motor(DATA_DIR / "motors" / f"{name}.txt", name=name)
+
+
+def builtin_cycle(name: str) -> DriveCycle:
+    return read_cycle(DATA_DIR / "cycles" / f"{name}.txt", name=name)
+
+
+def builtin_names(kind: str) -> list[str]:
+    return sorted(p.stem for p in (DATA_DIR / kind).glob("*.txt"))

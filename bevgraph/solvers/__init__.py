@@ -1,0 +1,1 @@
+"""Pure numeric solvers (beam, longitudinal and lateral simulations): no graph, no units."""
