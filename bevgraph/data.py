@@ -7,7 +7,7 @@ numbers. A user's ``.mat`` file with the legacy study's variable names loads too
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +27,9 @@ class MotorMap:
 
     peak_speed [rad/s], peak_torque [N*m]: the peak-torque curve (end values held, zero above
     the last speed). map_torque [N*m] (rows) x map_speed [rad/s] (columns): efficiency [-].
+    ``specs`` holds the catalogue data of the file's header in SI units (``motor_mass`` [kg],
+    ``inverter_mass`` [kg], ``pair_cost`` [USD], ``motor_diameter`` [m], ``inverter_height``
+    [m], ``legacy_gearbox`` ('high' or 'low': the legacy study's fixed gearbox class).
     """
 
     name: str
@@ -35,6 +38,7 @@ class MotorMap:
     map_speed: np.ndarray
     map_torque: np.ndarray
     efficiency: np.ndarray
+    specs: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for field in ("peak_speed", "peak_torque", "map_speed", "map_torque", "efficiency"):
@@ -65,6 +69,7 @@ class MotorMap:
 
     def fingerprint(self) -> str:
         h = hashlib.sha256(self.name.encode())
+        h.update(repr(sorted(self.specs.items())).encode())
         for arr in (self.peak_speed, self.peak_torque, self.map_speed, self.map_torque, self.efficiency):
             h.update(arr.tobytes())
         return h.hexdigest()
@@ -124,6 +129,7 @@ def write_motor(motor: MotorMap, path: Path, source: str = "") -> None:
     lines = ["# bevgraph motor map v1", f"# name: {motor.name}"]
     if source:
         lines.append(f"# source: {source}")
+    lines += [f"# {key}: {value}" for key, value in motor.specs.items()]
     lines.append("[peak_torque] rad/s N*m")
     lines += [f"{_fmt(w)} {_fmt(t)}" for w, t in zip(motor.peak_speed, motor.peak_torque)]
     lines.append("[map_speed] rad/s")
@@ -206,7 +212,23 @@ def read_motor(path: str | Path, name: str | None = None) -> MotorMap:
         map_speed=_expect_units(path, sec, "map_speed", ["rad/s"]).ravel(),
         map_torque=_expect_units(path, sec, "map_torque", ["N*m"]).ravel(),
         efficiency=_expect_units(path, sec, "efficiency", ["1"]),
+        specs=_specs(header),
     )
+
+
+SPEC_KEYS = {"motor_mass": float, "inverter_mass": float, "pair_cost": float, "motor_diameter": float,
+             "inverter_height": float, "legacy_gearbox": str}
+
+
+def _specs(header: dict[str, str]) -> dict:
+    out = {}
+    for key, kind in SPEC_KEYS.items():
+        if key in header:
+            try:
+                out[key] = kind(header[key])
+            except ValueError:
+                raise DataError(f"motor header {key}: cannot read {header[key]!r}") from None
+    return out
 
 
 def read_cycle(path: str | Path, name: str | None = None) -> DriveCycle:
@@ -235,11 +257,11 @@ def _loadmat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
     return {k: np.asarray(raw[k], dtype=float) for k in keys}
 
 
-def read_mat_motor(path: Path, name: str) -> MotorMap:
+def read_mat_motor(path: Path, name: str, specs: dict | None = None) -> MotorMap:
     d = _loadmat(Path(path), ("EM_Omega_Max", "EM_Torque_Max", "EM_Omega_Map", "EM_Torque_Map", "EM_Efficiency"))
     return MotorMap(name=name, peak_speed=d["EM_Omega_Max"].ravel(), peak_torque=d["EM_Torque_Max"].ravel(),
                     map_speed=d["EM_Omega_Map"].ravel(), map_torque=d["EM_Torque_Map"].ravel(),
-                    efficiency=d["EM_Efficiency"])
+                    efficiency=d["EM_Efficiency"], specs=dict(specs or {}))
 
 
 def read_mat_cycle(path: Path, name: str) -> DriveCycle:

@@ -12,6 +12,15 @@ from pathlib import Path
 from bevgraph.data import read_mat_cycle, read_mat_motor, write_cycle, write_motor
 
 MOTORS = {"A": "MotorA_Data.mat", "B": "MotorB_Data.mat", "C": "MotorC_Data.mat"}
+# catalogue data of ../shared/spec/problem.md (SI units); legacy_gearbox is the study's fixed class
+SPECS = {
+    "A": dict(motor_mass=85.0, inverter_mass=35.0, pair_cost=7500.0, motor_diameter=0.39,
+              inverter_height=0.175, legacy_gearbox="high"),
+    "B": dict(motor_mass=41.0, inverter_mass=16.0, pair_cost=5200.0, motor_diameter=0.276,
+              inverter_height=0.18, legacy_gearbox="low"),
+    "C": dict(motor_mass=55.0, inverter_mass=12.0, pair_cost=5500.0, motor_diameter=0.28,
+              inverter_height=0.08, legacy_gearbox="high"),
+}
 CYCLES = {"us06": "US06_Drive_Cycle.mat"}
 
 
@@ -19,7 +28,7 @@ def main(argv: list[str]) -> int:
     ref = Path(argv[1]) if len(argv) > 1 else Path(__file__).resolve().parents[1] / ".." / "shared" / "reference"
     out = Path(argv[2]) if len(argv) > 2 else Path(__file__).resolve().parents[1] / "data"
     for name, fname in MOTORS.items():
-        motor = read_mat_motor(ref / fname, name=name)
+        motor = read_mat_motor(ref / fname, name=name, specs=SPECS[name])
         write_motor(motor, out / "motors" / f"{name}.txt", source=fname)
     for name, fname in CYCLES.items():
         cycle = read_mat_cycle(ref / fname, name=name)

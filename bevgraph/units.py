@@ -1,0 +1,97 @@
+"""The one pint registry of bevgraph, value parsing and unit conversion factors.
+
+Units are checked and converted once, at the graph's edges; the node functions see plain
+floats and arrays (OpenMDAO style), so no pint arithmetic runs inside the physics.
+"""
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import pint
+
+from .errors import UnitError
+
+ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+ureg.define("USD = [currency] = dollar")
+ureg.define("vehicle = [] = vehicles")
+# the study's g (9.81, not the standard 9.80665), so that kus in deg/g is exactly 9.81 x deg/(m/s^2)
+ureg.define("gee = 9.81 * meter / second ** 2")
+Quantity = ureg.Quantity
+
+
+@lru_cache(maxsize=None)
+def parse_unit(text: str) -> pint.Unit:
+    """A pint unit from text; '' and '1' are dimensionless."""
+    if text in ("", "1", "-", "dimensionless"):
+        return ureg.dimensionless
+    try:
+        return ureg.Unit(text)
+    except (pint.errors.UndefinedUnitError, pint.errors.DefinitionSyntaxError, AttributeError,
+            ValueError, TypeError, AssertionError):
+        raise UnitError(f"unknown unit {text!r}") from None
+
+
+@lru_cache(maxsize=None)
+def conversion_factor(from_unit: str, to_unit: str) -> float:
+    """Multiplier taking a magnitude in ``from_unit`` to ``to_unit``; UnitError if incompatible."""
+    src, dst = parse_unit(from_unit), parse_unit(to_unit)
+    if src.dimensionality != dst.dimensionality:
+        raise UnitError(f"cannot convert {fmt_unit(from_unit)} to {fmt_unit(to_unit)} "
+                        f"({src.dimensionality} vs {dst.dimensionality})")
+    return float(Quantity(1.0, src).to(dst).magnitude)
+
+
+def same_dimension(a: str, b: str) -> bool:
+    return parse_unit(a).dimensionality == parse_unit(b).dimensionality
+
+
+def parse_quantity(text: str | float | int, unit: str) -> float:
+    """Parse ``'40kWh'``, ``'40 kWh'``, ``'40000 Wh'`` or ``2`` into a float in ``unit``.
+
+    A bare number is taken as already in ``unit``. Raises UnitError for a wrong dimension or
+    an unreadable value; NaN is refused here, ranges are checked by the caller.
+    """
+    if isinstance(text, bool):
+        raise UnitError(f"expected a number in {fmt_unit(unit)}, got {text!r}")
+    if isinstance(text, (int, float)):
+        value = float(text)
+    else:
+        raw = str(text).strip()
+        try:
+            value = float(raw)
+        except ValueError:
+            try:
+                q = Quantity(raw)
+            except Exception:  # pint raises many types for garbage; all mean "unreadable"
+                raise UnitError(f"cannot read {raw!r} as a quantity in {fmt_unit(unit)}") from None
+            if not isinstance(q, pint.Quantity):
+                value = float(q)
+            else:
+                got = str(q.units)
+                if not same_dimension(got, unit):
+                    raise UnitError(f"{raw!r} is in {fmt_unit(got)}, which is not convertible to {fmt_unit(unit)}")
+                value = float(q.to(parse_unit(unit)).magnitude)
+    if math.isnan(value):
+        raise UnitError("NaN is not a value")
+    return value
+
+
+_DISPLAY = (("**2", "²"), ("**3", "³"), ("*", "·"), ("USD", "$"), ("gee", "g"), ("vehicle", "vehicles"))
+
+
+@lru_cache(maxsize=None)
+def fmt_unit(unit: str | None) -> str:
+    """Display form of a declared unit string ('' for dimensionless or none)."""
+    if unit in (None, "", "1", "-", "dimensionless"):
+        return ""
+    out = unit
+    for a, b in _DISPLAY:
+        out = out.replace(a, b)
+    return out
+
+
+def to_si(value: float, unit: str) -> float:
+    """Magnitude in SI base units (for cache keys)."""
+    u = parse_unit(unit)
+    return float(Quantity(value, u).to_base_units().magnitude)
