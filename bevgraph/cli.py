@@ -1,0 +1,175 @@
+"""The ``bevgraph`` command: eval, explain, order, nodes, graph, check.
+
+Every error is one line on stderr and a non-zero exit (2 for bad input, 1 for a failed
+computation); set ``BEVGRAPH_DEBUG=1`` to see a traceback.
+"""
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import click
+
+from . import report
+from .cache import ResultCache, default_cache_dir
+from .errors import BevgraphError, InputError, NodeEvaluationError
+from .model import Model, load
+
+FORMATS = click.Choice(["table", "json", "csv"])
+
+
+def parse_sets(pairs: tuple[str, ...]) -> dict[str, str]:
+    out = {}
+    for pair in pairs:
+        name, sep, value = pair.partition("=")
+        if not sep or not name.strip() or not value.strip():
+            raise InputError(f"--set needs NAME=VALUE, got {pair!r}")
+        out[name.strip()] = value.strip()
+    return out
+
+
+def open_model(model: str | None, profile: str | None, sets: tuple[str, ...], no_cache: bool) -> Model:
+    cache = ResultCache(None) if no_cache else ResultCache(default_cache_dir())
+    return load(model, profile, cache=cache, set=parse_sets(sets))
+
+
+def model_options(fn):
+    fn = click.option("--no-cache", is_flag=True, help="Bypass the disk cache of expensive results.")(fn)
+    fn = click.option("--set", "sets", multiple=True, metavar="NAME=VALUE", help="Set an input (repeatable), e.g. battery_capacity=40kWh.")(fn)
+    fn = click.option("--profile", help="legacy or corrected (default: the model file's, else corrected).")(fn)
+    fn = click.option("--model", type=click.Path(dir_okay=False), help="Model file (default: the final design, corrected).")(fn)
+    return fn
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="bevgraph")
+def cli():
+    """bevgraph: battery-electric-vehicle concept design as an equation graph with units."""
+
+
+@cli.command("eval")
+@click.argument("nodes", nargs=-1)
+@model_options
+@click.option("--format", "fmt", type=FORMATS, default="table", show_default=True)
+def eval_cmd(nodes, model, profile, sets, no_cache, fmt):
+    """Evaluate NODES (default: the headline outputs and every requirement check)."""
+    m = open_model(model, profile, sets, no_cache)
+    names = [m.graph.resolve(n) for n in nodes] if nodes else m.outputs()
+    rows = [(n, m.value(n), m.unit(n)) for n in names]
+    if fmt == "json":
+        click.echo(report.values_json(m.name, m.profile, rows))
+    elif fmt == "csv":
+        click.echo(report.values_csv(rows))
+    else:
+        click.echo(f"{m.name} [{m.profile}]")
+        click.echo(report.values_table(rows, {n: m.node(n).description for n in names}))
+
+
+@cli.command()
+@click.argument("node")
+@model_options
+@click.option("--depth", type=click.IntRange(min=0), help="Show at most this many levels.")
+def explain(node, model, profile, sets, no_cache, depth):
+    """The dependency tree of NODE with values, units, origins and formulas."""
+    m = open_model(model, profile, sets, no_cache)
+    click.echo(report.explain_text(m.explain(node, depth)))
+
+
+@cli.command()
+@click.argument("nodes", nargs=-1)
+@click.option("--model", type=click.Path(dir_okay=False))
+@click.option("--profile")
+@click.option("--inputs", "with_inputs", is_flag=True, help="List the inputs too.")
+def order(nodes, model, profile, with_inputs):
+    """The computational order, in stages (every node needs only earlier stages)."""
+    m = load(model, profile, cache=False)
+    stages = m.order(nodes or None)
+    number = 0
+    for stage in stages:
+        shown = [n for n in stage if with_inputs or not m.graph.nodes[n].is_input]
+        if not shown:
+            continue
+        number += 1
+        click.echo(f"stage {number}: {', '.join(shown)}")
+
+
+@cli.command()
+@click.option("--model", type=click.Path(dir_okay=False))
+@click.option("--profile")
+@click.option("--format", "fmt", type=click.Choice(["table", "markdown"]), default="table", show_default=True)
+def nodes(model, profile, fmt):
+    """Every node with its unit, kind, variant and description."""
+    m = load(model, profile, cache=False)
+    rows = []
+    for name in m.graph.names():
+        n = m.graph.nodes[name]
+        alias = f" ({', '.join(n.aliases)})" if n.aliases else ""
+        rows.append((name + alias, report.fmt_unit(n.unit), n.kind, n.variant, n.description))
+    if fmt == "markdown":
+        click.echo("| node | unit | kind | variant | description |\n|---|---|---|---|---|")
+        for r in rows:
+            click.echo("| " + " | ".join(c.replace("|", "\\|") for c in r) + " |")
+        return
+    widths = [max(len(r[i]) for r in rows) for i in range(4)]
+    for r in rows:
+        click.echo("  ".join(c.ljust(w) for c, w in zip(r[:4], widths)) + "  " + r[4])
+
+
+@cli.command()
+@click.argument("node", required=False)
+@click.option("--model", type=click.Path(dir_okay=False))
+@click.option("--profile")
+@click.option("--format", "fmt", type=click.Choice(["dot", "mermaid"]), default="dot", show_default=True)
+def graph(node, model, profile, fmt):
+    """The graph (or NODE's ancestry) as Graphviz dot or Mermaid."""
+    m = load(model, profile, cache=False)
+    if node:
+        target = m.graph.resolve(node)
+        names = set(m.graph.ancestors(target)) | {target}
+    else:
+        names = set(m.graph.nodes)
+    click.echo((report.graph_dot if fmt == "dot" else report.graph_mermaid)(m.graph, names))
+
+
+@cli.command()
+@click.option("--model", type=click.Path(dir_okay=False))
+@click.option("--profile")
+@click.option("--set", "sets", multiple=True, metavar="NAME=VALUE")
+def check(model, profile, sets):
+    """Validate the graph and the model file without running anything expensive."""
+    m = load(model, profile, cache=False, set=parse_sets(sets))
+    cheap = [n for n, node in m.graph.nodes.items()
+             if not node.expensive and not any(m.graph.nodes[a].expensive for a in m.graph.ancestors(n))]
+    for n in cheap:
+        m.value(n)
+    expensive = sum(node.expensive for node in m.graph.nodes.values())
+    click.echo(f"ok: {m.name} [{m.profile}]: {len(m.graph.nodes)} nodes valid, {len(cheap)} cheap nodes evaluated, "
+               f"{expensive} expensive nodes not run")
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console entry point: one-line errors, never a traceback (unless BEVGRAPH_DEBUG is set)."""
+    try:
+        cli.main(args=argv, prog_name="bevgraph", standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
+    except click.exceptions.Abort:
+        click.echo("bevgraph: aborted", err=True)
+        sys.exit(130)
+    except click.ClickException as exc:
+        click.echo(f"bevgraph: error: {exc.format_message()}", err=True)
+        sys.exit(exc.exit_code)
+    except BevgraphError as exc:
+        if os.environ.get("BEVGRAPH_DEBUG"):
+            raise
+        click.echo(f"bevgraph: error: {exc}", err=True)
+        sys.exit(1 if isinstance(exc, NodeEvaluationError) else 2)
+    except KeyboardInterrupt:
+        click.echo("bevgraph: interrupted", err=True)
+        sys.exit(130)
+    except Exception as exc:  # a bug: still one line, with a hint how to see more
+        if os.environ.get("BEVGRAPH_DEBUG"):
+            raise
+        click.echo(f"bevgraph: internal error: {type(exc).__name__}: {exc} (BEVGRAPH_DEBUG=1 shows the traceback)", err=True)
+        sys.exit(1)

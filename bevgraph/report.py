@@ -1,0 +1,122 @@
+"""Rendering of values and explain trees for the CLI (tables, JSON, CSV, trees, dot, mermaid)."""
+from __future__ import annotations
+
+import json
+import math
+from typing import Any, Iterable
+
+import numpy as np
+
+from .graph import Explanation, Graph
+from .units import fmt_unit
+
+
+def plain(value: Any) -> tuple[Any, str | None]:
+    """A JSON-ready value and, for a non-finite number, the reason it is not finite."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value), None
+    if isinstance(value, (int, float, np.floating, np.integer)):
+        v = float(value)
+        if math.isfinite(v):
+            return v, None
+        return None, "infinite: never reached" if v > 0 else ("-infinite" if v < 0 else "not a number")
+    if isinstance(value, str):
+        return value, None
+    if isinstance(value, np.ndarray):
+        return f"array of {value.size}", None
+    return repr(value), None
+
+
+def fmt_value(value: Any) -> str:
+    if isinstance(value, (bool, np.bool_)):
+        return "PASS" if value else "FAIL"
+    if isinstance(value, (int, float, np.floating, np.integer)):
+        v = float(value)
+        if not math.isfinite(v):
+            return "inf" if v > 0 else ("-inf" if v < 0 else "nan")
+        if v != 0 and (abs(v) >= 1e7 or abs(v) < 1e-4):
+            return f"{v:.7g}"
+        return f"{v:,.7g}" if abs(v) < 1e5 else f"{v:,.2f}"
+    return repr(value) if not isinstance(value, str) else value
+
+
+def values_json(model_name: str, profile: str, rows: Iterable[tuple[str, Any, str | None]]) -> str:
+    out: dict[str, Any] = {}
+    for name, value, unit in rows:
+        v, reason = plain(value)
+        entry: dict[str, Any] = {"value": v, "unit": unit}
+        if reason:
+            entry["reason"] = reason
+        out[name] = entry
+    return json.dumps({"model": model_name, "profile": profile, "values": out}, indent=2)
+
+
+def values_csv(rows: Iterable[tuple[str, Any, str | None]]) -> str:
+    lines = ["name,value,unit"]
+    for name, value, unit in rows:
+        v, reason = plain(value)
+        lines.append(f"{name},{'' if v is None else v},{unit or ''}")
+    return "\n".join(lines)
+
+
+def values_table(rows: list[tuple[str, Any, str | None]], descriptions: dict[str, str]) -> str:
+    cells = [(n, fmt_value(v), fmt_unit(u), descriptions.get(n, "")) for n, v, u in rows]
+    wn = max((len(c[0]) for c in cells), default=4)
+    wv = max((len(c[1]) for c in cells), default=5)
+    wu = max((len(c[2]) for c in cells), default=4)
+    lines = []
+    for n, v, u, d in cells:
+        mark = {"PASS": "  ok", "FAIL": "  <-- FAILS"}.get(v, "")
+        lines.append(f"{n:<{wn}}  {v:>{wv}}  {u:<{wu}}  {d}{mark}".rstrip())
+    return "\n".join(lines)
+
+
+def explain_text(tree: Explanation) -> str:
+    lines: list[str] = []
+
+    def walk(item: Explanation, prefix: str, last: bool, root: bool) -> None:
+        branch = "" if root else ("└─ " if last else "├─ ")
+        unit = fmt_unit(item.unit)
+        value = fmt_value(item.value) + (f" {unit}" if unit else "")
+        detail = f"[{item.origin}]"
+        if item.variant != "input":
+            detail += f" {item.variant}"
+        if item.equation:
+            detail += f": {item.equation}"
+        if item.seconds >= 1e-4:
+            detail += f" ({item.seconds * 1e3:.1f} ms)"
+        tail = "  (shown above)" if item.repeated else ("  ..." if item.truncated else "")
+        lines.append(f"{prefix}{branch}{item.name} = {value}  {detail}{tail}")
+        child_prefix = prefix + ("" if root else ("   " if last else "│  "))
+        for i, child in enumerate(item.children):
+            walk(child, child_prefix, i == len(item.children) - 1, False)
+
+    walk(tree, "", True, True)
+    return "\n".join(lines)
+
+
+def graph_dot(graph: Graph, names: set[str]) -> str:
+    lines = ["digraph bevgraph {", "  rankdir=LR;", "  node [shape=box, fontsize=10];"]
+    for n in sorted(names):
+        node = graph.nodes[n]
+        shape = "ellipse" if node.is_input else ("box3d" if node.expensive else "box")
+        unit = fmt_unit(node.unit)
+        label = f"{n}\\n[{unit}]" if unit else n
+        lines.append(f'  "{n}" [label="{label}", shape={shape}];')
+    for u, v in sorted(graph.dag.subgraph(names).edges):
+        lines.append(f'  "{u}" -> "{v}";')
+    lines.append("}")
+    return "\n".join(lines)
+
+
+def graph_mermaid(graph: Graph, names: set[str]) -> str:
+    ids = {n: f"n{i}" for i, n in enumerate(sorted(names))}
+    lines = ["flowchart LR"]
+    for n, i in ids.items():
+        node = graph.nodes[n]
+        unit = fmt_unit(node.unit)
+        label = f"{n} [{unit}]" if unit else n
+        lines.append(f'  {i}(["{label}"])' if node.is_input else f'  {i}["{label}"]')
+    for u, v in sorted(graph.dag.subgraph(names).edges):
+        lines.append(f"  {ids[u]} --> {ids[v]}")
+    return "\n".join(lines)

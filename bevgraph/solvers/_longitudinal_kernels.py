@@ -1,0 +1,197 @@
+"""Numba kernel of the longitudinal simulator: the fixed-step ode3 (Bogacki-Shampine) loop.
+
+Internal to :mod:`bevgraph.solvers.longitudinal`, which builds the parameter vector ``p`` and
+the state vector ``s`` (index names below). Spec references: legacy-longitudinal.md (L) §2-6,
+corrected.md (C) 8-10.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# ---- parameter vector p (SI units); flags are 0.0 / 1.0
+(H, MASS_EFF_INV, M_H, MG_COS_A, MG_COS_B, MG_SIN_H, WHEELBASE, ROLL, DRAG, GRADE_FORCE,
+ MU, BRAKE_GAIN, DRIVE_GAIN, WHEEL_RADIUS, RATIO, MOTOR_COUNT, OMEGA_MAX, FRONT_ON, REAR_ON,
+ KP, KI, V_REF, V_MARK, V_STOP, E_USEFUL, USE_DRIVER, USE_CYCLE, ANTI_WINDUP, INSTANT_LOADS,
+ BATTERY_STOP, N_PARAMS) = range(31)
+
+# ---- state vector s: the continuous states, the memories and the bookkeeping of the run
+(V, I, X, E, A_DEL, V_MAX, T_MARK, T_MARK_INTERP, V_PREV, X_PREV, E_PREV, X_END, T_END,
+ N_STATE) = range(14)
+
+# ---- log rows (one column per major step)
+(LOG_T, LOG_V, LOG_A, LOG_OMEGA, LOG_TORQUE, LOG_ETA, LOG_POWER, LOG_E, LOG_X, N_LOG) = range(10)
+
+# ---- return codes of run_segment
+SEGMENT_END, BATTERY_EMPTY, STOP_TIME, SPEED_REACHED, NON_FINITE = range(5)
+
+# ode3 tableau, written as Simulink's rt_ODE3 applies it (h * B[i][j])
+_B10, _B21, _B30, _B31, _B32 = 1.0 / 2.0, 3.0 / 4.0, 2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0
+_LOAD_ITERATIONS = 60  # fixed-point iterations for the instant load transfer (contraction <= 0.3)
+
+
+@njit(cache=True)
+def _locate(bp, x):
+    """Prelookup with clipping (L §4.2): index and fraction; (N-2, 1) at or above the last point."""
+    n = bp.size
+    if x <= bp[0]:
+        return 0, 0.0
+    if x >= bp[n - 1]:
+        return n - 2, 1.0
+    i = np.searchsorted(bp, x, side="right") - 1
+    return i, (x - bp[i]) / (bp[i + 1] - bp[i])
+
+
+@njit(cache=True)
+def peak_torque(peak_speed, peak_torque_, omega, omega_max):
+    """Available torque [N*m]: the peak curve with end values held, exactly 0 above omega_max."""
+    if not -omega >= -omega_max:  # the legacy switch compares -omega with -omega_max
+        return 0.0
+    if omega >= peak_speed[peak_speed.size - 1]:
+        return peak_torque_[peak_torque_.size - 1]
+    i, f = _locate(peak_speed, omega)
+    return (peak_torque_[i + 1] - peak_torque_[i]) * f + peak_torque_[i]
+
+
+@njit(cache=True)
+def efficiency(map_torque, map_speed, table, torque, omega):
+    """Bilinear lookup of table[torque, speed], both inputs clipped to the grid (L §4.2)."""
+    i, fi = _locate(map_torque, torque)
+    j, fj = _locate(map_speed, omega)
+    lo = (table[i + 1, j] - table[i, j]) * fi + table[i, j]
+    hi = (table[i + 1, j + 1] - table[i, j + 1]) * fi + table[i, j + 1]
+    return (hi - lo) * fj + lo
+
+
+@njit(cache=True)
+def _reference(p, cyc_t, cyc_v, t):
+    """Driver reference speed [m/s]: constant, or the cycle at t mod period, first value held."""
+    if p[USE_CYCLE] == 0.0:
+        return p[V_REF]
+    tau = np.fmod(t, cyc_t[cyc_t.size - 1])
+    if tau < cyc_t[0]:
+        return cyc_v[0]
+    i, f = _locate(cyc_t, tau)
+    return (cyc_v[i + 1] - cyc_v[i]) * f + cyc_v[i]
+
+
+@njit(cache=True)
+def _acceleration(p, d1, d2, a_load, moving, drag):
+    """Vehicle acceleration [m/s^2] with the normal loads of acceleration a_load (L §4.3-4.5)."""
+    fz1 = (p[MG_COS_B] - p[MG_SIN_H] - p[M_H] * a_load) / p[WHEELBASE]
+    fz2 = (p[MG_SIN_H] + p[M_H] * a_load + p[MG_COS_A]) / p[WHEELBASE]
+    f1 = min(max(d1, -p[MU] * fz1), p[MU] * fz1)
+    f2 = min(max(d2, -p[MU] * fz2), p[MU] * fz2)
+    roll = p[ROLL] * (fz1 + fz2) if moving else 0.0
+    return (f1 + f2 - roll - drag - p[GRADE_FORCE]) * p[MASS_EFF_INV]
+
+
+@njit(cache=True)
+def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del):
+    """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
+
+    Returns v, a, dv/dt, dI/dt, P, omega, T, eta. a_del is the Unit Delay output (legacy) or
+    the starting guess of the instant load transfer (corrected).
+    """
+    peak_w, peak_t, map_w, map_t, table = motor
+    v = v_state if v_state > 0.0 else 0.0  # limited integrator: a state <= 0 reads as 0
+    if p[USE_DRIVER] == 0.0:
+        acc, brk, di = 1.0, 0.0, 0.0
+    else:
+        e = _reference(p, cyc_t, cyc_v, t) - v
+        u = p[KP] * e + p[KI] * i_state
+        acc = min(max(u, 0.0), 1.0)
+        brk = max(min(u, 0.0), -1.0)  # the brake pedal is negative (L §4.1)
+        di = e
+        if p[ANTI_WINDUP] != 0.0 and (u >= 1.0 or u <= -1.0):
+            di = 0.0  # C 10: no integration while the pedal command is saturated
+    omega = v / p[WHEEL_RADIUS] * p[RATIO]
+    torque = acc * peak_torque(peak_w, peak_t, omega, p[OMEGA_MAX])
+    eta = efficiency(map_t, map_w, table, torque, omega)
+    # zero torque draws no power, whatever the map says there (motor C has eta < 0 at T = 0)
+    power = p[MOTOR_COUNT] * omega * torque / eta if torque != 0.0 else 0.0
+    drive = torque * p[DRIVE_GAIN]
+    brake = p[BRAKE_GAIN] * brk  # on both axles, whatever the layout (L §4.4)
+    d1 = brake + p[FRONT_ON] * drive
+    d2 = brake + p[REAR_ON] * drive
+    drag = p[DRAG] * v * v
+    a = _acceleration(p, d1, d2, a_del, v > 0.0, drag)
+    if p[INSTANT_LOADS] != 0.0:
+        # C 9: weight transfer from the current acceleration (the algebraic loop the Unit
+        # Delay breaks). a -> acceleration(a) is a contraction (slope <= 2 mu h_cg / (1.1 L)).
+        for _ in range(_LOAD_ITERATIONS):
+            a_next = _acceleration(p, d1, d2, a, v > 0.0, drag)
+            if a_next == a:
+                break
+            a = a_next
+    dv = a if (v_state > 0.0 or a > 0.0) else 0.0  # limited integrator: no push below 0
+    return v, a, dv, di, power, omega, torque, eta
+
+
+@njit(cache=True)
+def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
+    """Run major steps k_first .. k_first+n_steps-1 (L §2 order), logging each into log[:, j].
+
+    s holds the state at step k_first and is left at the state of the next step to run.
+    Returns (steps logged, code): SEGMENT_END, or why the run ended at the last logged step.
+    """
+    h = p[H]
+    y = np.empty(4)
+    f0 = np.empty(4)
+    f1 = np.empty(4)
+    f2 = np.empty(4)
+    yst = np.empty(4)
+    for j in range(n_steps):
+        k = k_first + j
+        t = k * h
+        if s[V] <= 0.0:
+            s[V] = 0.0  # limited integrator: reset the state at the major step
+        y[0], y[1], y[2], y[3] = s[V], s[I], s[X], s[E]
+        a_del = s[A_DEL]
+        v, a, f0[0], f0[1], f0[3], omega, torque, eta = evaluate(p, motor, cyc_t, cyc_v, t, y[0], y[1], a_del)
+        f0[2] = v
+        log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v, a
+        log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega, torque, eta
+        log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j] = f0[3], y[3], y[2]
+        # discrete updates: running maximum, first major step at/above the mark (L §5)
+        s[V_MAX] = max(s[V_MAX], v)
+        if math.isnan(s[T_MARK]) and v >= p[V_MARK]:
+            s[T_MARK] = t
+            s[T_MARK_INTERP] = t - h * (v - p[V_MARK]) / (v - s[V_PREV])
+        code = SEGMENT_END
+        if not (math.isfinite(y[0]) and math.isfinite(y[1]) and math.isfinite(y[3])):
+            code = NON_FINITE
+        elif p[BATTERY_STOP] != 0.0 and p[E_USEFUL] - y[3] <= 0.0:
+            code = BATTERY_EMPTY  # first major step with remaining <= 0 (L §6)
+            frac = (p[E_USEFUL] - s[E_PREV]) / (y[3] - s[E_PREV]) if y[3] > s[E_PREV] else 1.0
+            s[X_END] = s[X_PREV] + frac * (y[2] - s[X_PREV])
+            s[T_END] = t - h * (1.0 - frac)
+        elif v >= p[V_STOP]:
+            code = SPEED_REACHED
+        elif k >= k_stop:
+            code = STOP_TIME
+        s[V_PREV], s[X_PREV], s[E_PREV] = v, y[2], y[3]
+        if code != SEGMENT_END:
+            if code != BATTERY_EMPTY:
+                s[X_END], s[T_END] = y[2], t
+            s[A_DEL] = a
+            return j + 1, code
+        # ode3 to t_{k+1}; the Unit Delay keeps a_{k-1} through the minor stages (L §2)
+        hb = h * _B10
+        for n in range(4):
+            yst[n] = y[n] + f0[n] * hb
+        v1, _, f1[0], f1[1], f1[3], _, _, _ = evaluate(p, motor, cyc_t, cyc_v, t + h * _B10, yst[0], yst[1], a_del)
+        f1[2] = v1
+        hb = h * _B21
+        for n in range(4):
+            yst[n] = y[n] + f1[n] * hb
+        v2, _, f2[0], f2[1], f2[3], _, _, _ = evaluate(p, motor, cyc_t, cyc_v, t + h * _B21, yst[0], yst[1], a_del)
+        f2[2] = v2
+        hb0, hb1, hb2 = h * _B30, h * _B31, h * _B32
+        for n in range(4):
+            y[n] = y[n] + (f0[n] * hb0 + f1[n] * hb1 + f2[n] * hb2)
+        s[V], s[I], s[X], s[E] = y[0], y[1], y[2], y[3]
+        s[A_DEL] = a
+    return n_steps, SEGMENT_END

@@ -1,0 +1,557 @@
+"""Longitudinal vehicle simulator: top speed, 0-100 km/h, range on repeated cycles, slope.
+
+Pure numeric (SI floats, numpy arrays, :class:`~bevgraph.data.MotorMap` /
+:class:`~bevgraph.data.DriveCycle`). Spec: ``legacy-longitudinal.md`` (L) and
+``corrected.md`` (C) items 8-12.
+
+Input
+    :class:`Vehicle`: the plant parameters (mass, CG, driveline, battery energy in J, driver
+    gains, the grade-force variant).
+
+Legacy profile: the three Simulink models, reproduced step for step (fixed-step ode3, L §2-7)
+    ``legacy_max_run(vehicle, motor, time_step) -> MaxRun``: full throttle until the battery
+    is empty or 10 000 s; ``top_speed`` = largest speed at a major step, ``accel_0_100`` = time
+    of the first major step at/above 100 km/h, or the 1 s placeholder.
+
+    ``legacy_range_run(vehicle, motor, cycle, time_step) -> RangeRun``: PI driver (no
+    anti-windup) on the repeated cycle until the first major step with no useful energy left.
+
+    ``legacy_slope_run(vehicle, motor, time_step, grade=0.12, speed=30/3.6) -> SlopeRun``: PI
+    driver at a constant speed on the grade for 1000 s; passes when |v - v_ref| < 1 mm/s.
+
+Corrected profile (C 8-12)
+    ``top_speed(vehicle, motor) -> TopSpeed``: the lower of the cut-off speed and the first
+    root of traction-limited tractive force = road load.
+
+    ``accel_run(vehicle, motor) -> AccelRun``: interpolated 0-100 km/h crossing, ``inf`` if
+    never reached.
+
+    ``range_run(vehicle, motor, cycle) -> RangeRun``: PI driver with anti-windup, instant
+    weight transfer, distance interpolated to the point where the useful energy is used.
+
+    ``slope_check(vehicle, motor) -> SlopeCheck`` and
+    ``continuous_torque_check(vehicle, motor, cycle) -> TorqueCheck``: steady-state and
+    RMS-over-a-lap checks against the continuous torque (0.7 x peak), with signed margins.
+
+Corrected runs use the same ode3 kernel with a fine step (``CORRECTED_TIME_STEP``); halving it
+moves 0-100 and range by well under 0.01 % (tested). Every run is bounded by its stop time and
+by ``max_steps`` simulated steps; a run cut by the step budget comes back with
+``stop_reason == "step_limit"`` and ``finished`` False. Invalid inputs and non-finite states
+raise :class:`SimulationError`.
+
+Range runs use the cycle's periodicity: once the state (v, I, a_del) at a lap boundary repeats
+the previous boundary, the remaining whole laps are added in one jump (their energy and
+distance are the repeated lap's), and only the last lap(s) are simulated. A run whose state
+does not repeat (a car winding up its integrator) is simulated in full.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from bevgraph.data import DriveCycle, MotorMap
+from bevgraph.solvers import _longitudinal_kernels as _k
+
+__all__ = [
+    "Vehicle", "Trace", "MaxRun", "AccelRun", "RangeRun", "SlopeRun", "TopSpeed", "SlopeCheck",
+    "TorqueCheck", "SimulationError", "legacy_max_run", "legacy_range_run", "legacy_slope_run",
+    "top_speed", "accel_run", "range_run", "slope_check", "continuous_torque_check",
+    "cutoff_speed", "CORRECTED_TIME_STEP", "MAX_STEPS",
+]
+
+KMH_100 = 100.0 / 3.6  # [m/s]
+CORRECTED_TIME_STEP = 0.01  # [s] fine fixed step of the corrected runs (C 9)
+MAX_STEPS = 5_000_000  # simulated major steps per run before it is cut off as unfinished
+_CHUNK = 1 << 14  # steps per kernel call where no lap structure is needed
+_REPEAT_TOL = 1e-11  # relative match of (v, I, a_del) at consecutive lap boundaries
+_STOP_REASONS = {_k.BATTERY_EMPTY: "battery", _k.STOP_TIME: "stop_time", _k.SPEED_REACHED: "speed_reached"}
+_STEP_LIMIT = -1
+
+
+class SimulationError(ValueError):
+    """A longitudinal run that cannot be set up or went non-finite."""
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """Everything the longitudinal plant needs (L §4, C 8-10), SI units.
+
+    mass: total mass incl. unsprung [kg]; cg_a / cg_b: CG to front / rear axle [m]; cg_height
+    [m]; wheelbase [m]; tyre_radius [m]; frontal_area [m^2]; air_density [kg/m^3];
+    brake_gain: brake force per axle at full pedal [N]; drive_ratio [-]; motors_per_axle: motors
+    driving each driven axle (n_ax); motor_count: motors drawing power (n_m); battery_energy:
+    nominal battery energy [J]; useful_fraction: usable share of it; rotating_mass_factor:
+    effective-mass allowance; g [m/s^2]; kp [1/(m/s)], ki [1/m]: PI driver gains.
+    grade_force_with_g: True (corrected, C 8) F_grade = m*g*sin(theta); False reproduces the
+    legacy block, which omits g (L §4.5) -- set it False for the legacy profile.
+    """
+
+    mass: float
+    cg_a: float
+    cg_b: float
+    cg_height: float
+    wheelbase: float
+    tyre_radius: float
+    frontal_area: float
+    drag_coefficient: float
+    air_density: float
+    rolling_coefficient: float
+    friction_coefficient: float
+    brake_gain: float
+    driveline_efficiency: float
+    drive_ratio: float
+    motors_per_axle: int
+    motor_count: int
+    front_driven: bool
+    rear_driven: bool
+    battery_energy: float
+    useful_fraction: float = 0.95
+    rotating_mass_factor: float = 1.1
+    g: float = 9.81
+    kp: float = 0.5
+    ki: float = 0.03
+    grade_force_with_g: bool = True
+
+    def __post_init__(self):
+        positive = ("mass", "wheelbase", "tyre_radius", "drive_ratio", "driveline_efficiency",
+                    "rotating_mass_factor", "g", "motors_per_axle", "motor_count")
+        for name in positive:
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise SimulationError(f"Vehicle.{name} must be finite and > 0, got {value!r}")
+        for name in ("cg_height", "frontal_area", "drag_coefficient", "air_density", "rolling_coefficient",
+                     "friction_coefficient", "brake_gain", "battery_energy", "useful_fraction", "kp", "ki"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise SimulationError(f"Vehicle.{name} must be finite and >= 0, got {value!r}")
+        if not (self.front_driven or self.rear_driven):
+            raise SimulationError("Vehicle: at least one axle must be driven")
+
+
+@dataclass(frozen=True, eq=False)
+class Trace:
+    """Signals at the major steps of a run. time [s], speed [m/s], acceleration [m/s^2],
+    motor_speed [rad/s], motor_torque (one motor) [N*m], efficiency [-], power (all motors,
+    electrical) [W], energy (electrical, drawn since the start) [J], distance [m]."""
+
+    time: np.ndarray
+    speed: np.ndarray
+    acceleration: np.ndarray
+    motor_speed: np.ndarray
+    motor_torque: np.ndarray
+    efficiency: np.ndarray
+    power: np.ndarray
+    energy: np.ndarray
+    distance: np.ndarray
+
+    @classmethod
+    def from_log(cls, log: np.ndarray) -> "Trace":
+        rows = (_k.LOG_T, _k.LOG_V, _k.LOG_A, _k.LOG_OMEGA, _k.LOG_TORQUE, _k.LOG_ETA,
+                _k.LOG_POWER, _k.LOG_E, _k.LOG_X)
+        return cls(*(np.ascontiguousarray(log[r]) for r in rows))
+
+
+@dataclass(frozen=True, eq=False)
+class _Run:
+    trace: Trace
+    stop_reason: str  # "battery", "stop_time", "speed_reached", "unreachable" or "step_limit"
+
+    @property
+    def finished(self) -> bool:
+        """False when the step budget cut the run short."""
+        return self.stop_reason != "step_limit"
+
+    @property
+    def stop_time(self) -> float:
+        """Time of the last logged major step [s]."""
+        return float(self.trace.time[-1]) if self.trace.time.size else 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class MaxRun(_Run):
+    """Legacy full-throttle run (L §5): top_speed [m/s], accel_0_100 [s] (1.0 = never)."""
+
+    top_speed: float
+    accel_0_100: float
+
+
+@dataclass(frozen=True, eq=False)
+class AccelRun(_Run):
+    """Corrected full-throttle run from rest to 100 km/h (C 9): accel_0_100 [s] (inf = never)."""
+
+    accel_0_100: float
+
+
+@dataclass(frozen=True, eq=False)
+class RangeRun(_Run):
+    """Range on the repeated cycle (L §6, C 10).
+
+    range [m]; energy_used [J]; energy_per_km = energy_used / range [Wh/km]; lap_energy [J]
+    and lap_distance [m] of the repeating lap (nan if the state never repeated);
+    laps_skipped: whole laps added by the periodicity jump (0 = fully simulated); end_time:
+    when the run ended [s] (corrected: interpolated). The trace holds only simulated laps.
+    """
+
+    range: float
+    energy_used: float
+    energy_per_km: float
+    lap_energy: float
+    lap_distance: float
+    laps_skipped: int
+    end_time: float
+
+
+@dataclass(frozen=True, eq=False)
+class SlopeRun(_Run):
+    """Legacy slope run (L §7): error = v - v_ref at the last logged step [m/s]; passed."""
+
+    error: float
+    passed: bool
+
+
+@dataclass(frozen=True)
+class TopSpeed:
+    """Corrected top speed (C 9): speed and cutoff_speed [m/s]; limited_by "cut-off" or "road load"."""
+
+    speed: float
+    cutoff_speed: float
+    limited_by: str
+
+
+@dataclass(frozen=True)
+class SlopeCheck:
+    """Steady-state grade check (C 11). Forces [N], torques per motor [N*m]; margins = limit - required."""
+
+    required_force: float
+    traction_limit: float
+    traction_margin: float
+    required_torque: float
+    torque_limit: float
+    torque_margin: float
+
+    @property
+    def ok(self) -> bool:
+        return self.traction_margin >= 0.0 and self.torque_margin >= 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class TorqueCheck:
+    """RMS torque over one lap against the continuous limit at the RMS speed (C 12).
+
+    rms_torque, torque_limit, margin = limit - rms [N*m] (one motor); rms_speed [rad/s].
+    """
+
+    trace: Trace
+    rms_torque: float
+    rms_speed: float
+    torque_limit: float
+    margin: float
+
+    @property
+    def ok(self) -> bool:
+        return self.margin >= 0.0
+
+
+# ------------------------------------------------------------------ set-up
+
+def cutoff_speed(vehicle: Vehicle, motor: MotorMap) -> float:
+    """Vehicle speed at the motor cut-off omega_max * r / i [m/s]."""
+    return motor.max_speed * vehicle.tyre_radius / vehicle.drive_ratio
+
+
+def _motor_arrays(motor: MotorMap):
+    return (motor.peak_speed, motor.peak_torque, motor.map_speed, motor.map_torque, motor.efficiency)
+
+
+def _readonly(*arrays):
+    for arr in arrays:
+        arr.setflags(write=False)  # same numba signature as the MotorMap/DriveCycle arrays
+    return arrays
+
+
+_NO_CYCLE = _readonly(np.array([0.0, 1.0]), np.zeros(2))
+
+
+def _params(vehicle: Vehicle, motor: MotorMap, time_step: float, *, grade: float = 0.0,
+            driver: bool = False, cycle: bool = False, v_ref: float = 0.0, anti_windup: bool = False,
+            instant_loads: bool = False, battery_stop: bool = True, v_stop: float = math.inf) -> np.ndarray:
+    """Parameter vector of the kernel (index names in _longitudinal_kernels)."""
+    if not (math.isfinite(time_step) and time_step > 0):
+        raise SimulationError(f"time_step must be finite and > 0, got {time_step!r}")
+    veh = vehicle
+    theta = math.atan(grade)  # grade is rise/run (L §4.3)
+    sin, cos = math.sin(theta), math.cos(theta)
+    m, g = veh.mass, veh.g
+    p = np.zeros(_k.N_PARAMS)
+    p[_k.H] = time_step
+    p[_k.MASS_EFF_INV] = 1.0 / (veh.rotating_mass_factor * m)
+    p[_k.M_H] = m * veh.cg_height
+    p[_k.MG_COS_A] = m * g * cos * veh.cg_a
+    p[_k.MG_COS_B] = m * g * cos * veh.cg_b
+    p[_k.MG_SIN_H] = m * g * sin * veh.cg_height
+    p[_k.WHEELBASE] = veh.wheelbase
+    p[_k.ROLL] = veh.rolling_coefficient
+    p[_k.DRAG] = veh.drag_coefficient * 0.5 * veh.frontal_area * veh.air_density
+    p[_k.GRADE_FORCE] = m * sin * (g if veh.grade_force_with_g else 1.0)
+    p[_k.MU] = veh.friction_coefficient
+    p[_k.BRAKE_GAIN] = veh.brake_gain
+    p[_k.DRIVE_GAIN] = veh.driveline_efficiency * veh.drive_ratio * veh.motors_per_axle / veh.tyre_radius
+    p[_k.WHEEL_RADIUS] = veh.tyre_radius
+    p[_k.RATIO] = veh.drive_ratio
+    p[_k.MOTOR_COUNT] = veh.motor_count
+    p[_k.OMEGA_MAX] = motor.max_speed
+    p[_k.FRONT_ON] = float(veh.front_driven)
+    p[_k.REAR_ON] = float(veh.rear_driven)
+    p[_k.KP], p[_k.KI], p[_k.V_REF] = veh.kp, veh.ki, v_ref
+    p[_k.V_MARK], p[_k.V_STOP] = KMH_100, v_stop
+    p[_k.E_USEFUL] = veh.useful_fraction * veh.battery_energy
+    p[_k.USE_DRIVER], p[_k.USE_CYCLE] = float(driver), float(cycle)
+    p[_k.ANTI_WINDUP], p[_k.INSTANT_LOADS] = float(anti_windup), float(instant_loads)
+    p[_k.BATTERY_STOP] = float(battery_stop)
+    return p
+
+
+def _stop_step(stop_time: float, time_step: float) -> int:
+    """Index of the major step at which t_k reaches the stop time."""
+    if not (math.isfinite(stop_time) and stop_time >= 0):
+        raise SimulationError(f"stop_time must be finite and >= 0, got {stop_time!r}")
+    return int(math.ceil(stop_time / time_step - 1e-9))
+
+
+def _initial_state() -> np.ndarray:
+    s = np.zeros(_k.N_STATE)
+    s[_k.T_MARK] = s[_k.T_MARK_INTERP] = math.nan
+    return s
+
+
+@dataclass
+class _Outcome:
+    state: np.ndarray
+    trace: Trace
+    code: int
+    lap_energy: float = math.nan
+    lap_distance: float = math.nan
+    laps_skipped: int = 0
+
+    @property
+    def stop_reason(self) -> str:
+        return _STOP_REASONS.get(self.code, "step_limit")
+
+
+def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | None = None) -> _Outcome:
+    """Run the kernel in chunks from rest until it ends, the stop step or the step budget.
+
+    With lap_steps, chunks are laps, and once the boundary state (v, I, a_del) repeats, the
+    whole laps that remain before the stop are added at once (energy and distance of the
+    repeated lap); the run then continues step by step from the repeated state.
+    """
+    motor_arrays = _motor_arrays(motor)
+    cyc_t, cyc_v = (cycle.time, cycle.speed) if cycle is not None else _NO_CYCLE
+    s = _initial_state()
+    chunk = lap_steps or _CHUNK
+    k, simulated, logs = 0, 0, []
+    out = _Outcome(s, None, _STEP_LIMIT)
+    previous = None
+    while simulated < max_steps:
+        n = min(chunk, max_steps - simulated)
+        log = np.empty((_k.N_LOG, n))
+        done, out.code = _k.run_segment(p, motor_arrays, cyc_t, cyc_v, s, k, n, k_stop, log)
+        logs.append(log[:, :done])
+        k += done
+        simulated += done
+        if out.code != _k.SEGMENT_END:
+            break
+        if lap_steps and out.laps_skipped == 0 and math.isnan(out.lap_energy):
+            if previous is not None and _repeats(previous, s):
+                out.lap_energy, out.lap_distance = s[_k.E] - previous[_k.E], s[_k.X] - previous[_k.X]
+                k = _skip_laps(p, s, k, out, lap_steps, k_stop)
+            previous = s.copy()
+    else:
+        out.code = _STEP_LIMIT
+    if out.code == _k.NON_FINITE:
+        raise SimulationError(f"longitudinal run went non-finite at t = {logs[-1][_k.LOG_T, -1]:.6g} s")
+    out.trace = Trace.from_log(np.concatenate(logs, axis=1))
+    return out
+
+
+def _repeats(a: np.ndarray, b: np.ndarray) -> bool:
+    """The states that feed back (v, I, a_del) match at two lap boundaries."""
+    return all(abs(a[i] - b[i]) <= _REPEAT_TOL * max(1.0, abs(a[i]), abs(b[i])) for i in (_k.V, _k.I, _k.A_DEL))
+
+
+def _skip_laps(p, s, k: int, out: _Outcome, lap_steps: int, k_stop: int) -> int:
+    """Advance the boundary state s (at step k) over the whole laps that end before the stop.
+
+    Skips j laps with E + (j+1)*lap_energy still short of... the useful energy reached no
+    earlier than the lap after the jump, and never past the stop step. Returns the new k.
+    """
+    laps_left = (k_stop - k) // lap_steps - 1
+    if p[_k.BATTERY_STOP] != 0.0 and out.lap_energy > 0.0:
+        laps_left = min(laps_left, math.ceil((p[_k.E_USEFUL] - s[_k.E]) / out.lap_energy) - 1)
+    j = max(0, laps_left)
+    for idx, prev, step in ((_k.E, _k.E_PREV, out.lap_energy), (_k.X, _k.X_PREV, out.lap_distance)):
+        s[idx] += j * step
+        s[prev] += j * step
+    out.laps_skipped = j
+    return k + j * lap_steps
+
+
+def _lap_steps(cycle: DriveCycle, time_step: float) -> int | None:
+    """Major steps per lap, or None when the period is not a whole number of steps."""
+    n = cycle.period / time_step
+    return round(n) if abs(n - round(n)) <= 1e-9 * n else None
+
+
+# ------------------------------------------------------------------ legacy profile
+
+def legacy_max_run(vehicle: Vehicle, motor: MotorMap, time_step: float, *, stop_time: float = 10_000.0,
+                   max_steps: int = MAX_STEPS) -> MaxRun:
+    """The `max` model (L §5): full throttle, stop at the battery or stop_time [s]."""
+    p = _params(vehicle, motor, time_step)
+    out = _simulate(p, motor, None, _stop_step(stop_time, time_step), max_steps)
+    t_mark = out.state[_k.T_MARK]
+    return MaxRun(out.trace, out.stop_reason, top_speed=float(out.state[_k.V_MAX]),
+                  accel_0_100=1.0 if math.isnan(t_mark) else float(t_mark))
+
+
+def legacy_range_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: float, *,
+                     stop_time: float = 5e7, periodic: bool = True, max_steps: int = MAX_STEPS) -> RangeRun:
+    """The `range` model (L §6): distance at the first major step with no useful energy left.
+
+    periodic=False simulates every lap (the brute-force reference of the lap jump).
+    """
+    p = _params(vehicle, motor, time_step, driver=True, cycle=True)
+    return _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate=False)
+
+
+def legacy_slope_run(vehicle: Vehicle, motor: MotorMap, time_step: float, *, grade: float = 0.12,
+                     speed: float = 30 / 3.6, stop_time: float = 1000.0, tolerance: float = 1e-3,
+                     max_steps: int = MAX_STEPS) -> SlopeRun:
+    """The `slope` model (L §7): PI at a constant speed [m/s] on grade (rise/run) until stop_time [s];
+    passes when |v - v_ref| < tolerance [m/s] at the last logged step."""
+    p = _params(vehicle, motor, time_step, grade=grade, driver=True, v_ref=speed)
+    out = _simulate(p, motor, None, _stop_step(stop_time, time_step), max_steps)
+    error = float(out.trace.speed[-1] - speed)
+    return SlopeRun(out.trace, out.stop_reason, error=error, passed=abs(error) < tolerance)
+
+
+def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate) -> RangeRun:
+    lap_steps = _lap_steps(cycle, time_step) if periodic else None
+    out = _simulate(p, motor, cycle, _stop_step(stop_time, time_step), max_steps, lap_steps)
+    if interpolate:
+        distance, end_time = out.state[_k.X_END], out.state[_k.T_END]
+        energy = min(p[_k.E_USEFUL], out.trace.energy[-1])
+    else:
+        distance, end_time, energy = out.trace.distance[-1], out.trace.time[-1], out.trace.energy[-1]
+    per_km = energy / 3.6 / distance if distance > 0 else math.inf  # J/m -> Wh/km
+    return RangeRun(out.trace, out.stop_reason, range=float(distance), energy_used=float(energy),
+                    energy_per_km=float(per_km), lap_energy=float(out.lap_energy),
+                    lap_distance=float(out.lap_distance), laps_skipped=out.laps_skipped,
+                    end_time=float(end_time))
+
+
+# ------------------------------------------------------------------ corrected profile
+
+def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
+    """Highest sustainable speed on the flat (C 9): min(cut-off, first root of force surplus).
+
+    The surplus is the full-throttle traction-limited force minus the road load with static
+    normal loads (a = 0). On each segment of the peak-torque curve it is concave, so the first
+    breakpoint with surplus <= 0 brackets the first root.
+    """
+    p = _params(vehicle, motor, 1.0)
+    motor_arrays = _motor_arrays(motor)
+    cyc_t, cyc_v = _NO_CYCLE
+
+    def surplus(v: float) -> float:  # full-throttle acceleration [m/s^2], v > 0
+        return _k.evaluate(p, motor_arrays, cyc_t, cyc_v, 0.0, v, 0.0, 0.0)[1]
+
+    v_cut = cutoff_speed(vehicle, motor)
+    speeds = np.append(motor.peak_speed[motor.peak_speed < motor.max_speed] * vehicle.tyre_radius
+                       / vehicle.drive_ratio, v_cut)
+    speeds[0] = max(speeds[0], 1e-9)  # rolling resistance acts for v > 0
+    values = [surplus(v) for v in speeds]
+    for j, value in enumerate(values):
+        if value <= 0.0:
+            if j == 0:
+                return TopSpeed(0.0, v_cut, "road load")
+            root = brentq(surplus, speeds[j - 1], speeds[j], xtol=1e-12, rtol=4 * np.finfo(float).eps)
+            return TopSpeed(float(root), v_cut, "road load")
+    return TopSpeed(v_cut, v_cut, "cut-off")
+
+
+def accel_run(vehicle: Vehicle, motor: MotorMap, time_step: float = CORRECTED_TIME_STEP, *,
+              stop_time: float = 10_000.0, max_steps: int = MAX_STEPS) -> AccelRun:
+    """Full throttle from rest to 100 km/h (C 9), instant weight transfer.
+
+    accel_0_100 is the crossing time interpolated between major steps; inf when 100 km/h is
+    above the top speed (then nothing is simulated: stop_reason "unreachable") or was not
+    reached by stop_time [s] or before the battery was empty.
+    """
+    p = _params(vehicle, motor, time_step, instant_loads=True, v_stop=KMH_100)
+    if top_speed(vehicle, motor).speed <= KMH_100:
+        return AccelRun(Trace.from_log(np.empty((_k.N_LOG, 0))), "unreachable", accel_0_100=math.inf)
+    out = _simulate(p, motor, None, _stop_step(stop_time, time_step), max_steps)
+    t_mark = out.state[_k.T_MARK_INTERP]
+    return AccelRun(out.trace, out.stop_reason, accel_0_100=math.inf if math.isnan(t_mark) else float(t_mark))
+
+
+def range_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: float = CORRECTED_TIME_STEP, *,
+              stop_time: float = 5e7, periodic: bool = True, max_steps: int = MAX_STEPS) -> RangeRun:
+    """Distance at which the useful energy is used over repeated laps (C 10), interpolated
+    between major steps; PI driver with anti-windup, instant weight transfer."""
+    p = _params(vehicle, motor, time_step, driver=True, cycle=True, anti_windup=True, instant_loads=True)
+    return _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate=True)
+
+
+def slope_check(vehicle: Vehicle, motor: MotorMap, *, grade: float = 0.12, speed: float = 30 / 3.6,
+                continuous_fraction: float = 0.7) -> SlopeCheck:
+    """Can the car hold speed [m/s] on grade (rise/run) in steady state (C 11)?
+
+    Required force = rolling + drag + m*g*sin(theta) (g per vehicle.grade_force_with_g).
+    Each driven axle gets the same drive force D and is clipped at mu*Fz (static loads on the
+    grade), so the traction limit is mu * sum(Fz of driven axles) and D is the smallest force
+    per axle that delivers min(required, limit). Required torque per motor = D*r/(eta*i*n_ax),
+    against continuous_fraction x peak torque at the motor speed.
+    """
+    veh = vehicle
+    theta = math.atan(grade)
+    m, g = veh.mass, veh.g
+    fz_front = (m * g * math.cos(theta) * veh.cg_b - m * g * math.sin(theta) * veh.cg_height) / veh.wheelbase
+    fz_rear = (m * g * math.sin(theta) * veh.cg_height + m * g * math.cos(theta) * veh.cg_a) / veh.wheelbase
+    required = (veh.rolling_coefficient * (fz_front + fz_rear)
+                + veh.drag_coefficient * 0.5 * veh.frontal_area * veh.air_density * speed**2
+                + m * math.sin(theta) * (g if veh.grade_force_with_g else 1.0))
+    limits = sorted(veh.friction_coefficient * fz for fz, on in ((fz_front, veh.front_driven),
+                                                                   (fz_rear, veh.rear_driven)) if on)
+    traction = sum(limits)
+    # smallest D with sum(min(D, limit_i)) >= target: fill the axles in order of their limit
+    target, drive = min(required, traction), 0.0
+    for n_left, limit in zip(range(len(limits), 0, -1), limits):
+        drive = target / n_left
+        if drive <= limit:
+            break
+        target -= limit
+    torque = drive * veh.tyre_radius / (veh.driveline_efficiency * veh.drive_ratio * veh.motors_per_axle)
+    omega = speed / veh.tyre_radius * veh.drive_ratio
+    limit = continuous_fraction * _k.peak_torque(motor.peak_speed, motor.peak_torque, omega, motor.max_speed)
+    return SlopeCheck(required_force=required, traction_limit=traction, traction_margin=traction - required,
+                      required_torque=torque, torque_limit=limit, torque_margin=limit - torque)
+
+
+def continuous_torque_check(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle,
+                            time_step: float = CORRECTED_TIME_STEP, *,
+                            continuous_fraction: float = 0.7) -> TorqueCheck:
+    """RMS motor torque over one lap from rest (corrected driver, no battery stop) against
+    continuous_fraction x peak torque at the lap's RMS motor speed (C 12)."""
+    p = _params(vehicle, motor, time_step, driver=True, cycle=True, anti_windup=True, instant_loads=True,
+                battery_stop=False)
+    out = _simulate(p, motor, cycle, _stop_step(cycle.period, time_step), MAX_STEPS)
+    tr = out.trace
+    rms_torque = math.sqrt(np.trapezoid(tr.motor_torque**2, tr.time) / cycle.period)
+    rms_speed = math.sqrt(np.trapezoid(tr.motor_speed**2, tr.time) / cycle.period)
+    limit = continuous_fraction * _k.peak_torque(motor.peak_speed, motor.peak_torque, rms_speed, motor.max_speed)
+    return TorqueCheck(tr, rms_torque=rms_torque, rms_speed=rms_speed, torque_limit=limit, margin=limit - rms_torque)

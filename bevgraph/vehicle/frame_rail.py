@@ -1,0 +1,275 @@
+"""Frame-rail load list, beam, stress and deflection (legacy-static-lateral.md §3-5, corrected.md 1-5).
+
+The load list is the legacy scripts' 19 point loads in their order (the faithful beam depends
+on it); the profiles differ only in the masses and positions fed into it, each difference a
+named node variant.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..node import node
+from ..solvers import beam
+
+
+@dataclass(frozen=True, eq=False)
+class LoadList:
+    """Point masses on the frame rail in the legacy order: label, mass [kg], x and y [m]."""
+
+    labels: tuple[str, ...]
+    masses: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+
+    def total(self) -> float:
+        return float(self.masses.sum())
+
+    def __repr__(self) -> str:
+        return f"LoadList({len(self.labels)} loads, {self.total():.6g} kg)"
+
+
+# -- what the legacy scripts put in the list (quirks Q2, Q3) and what the corrected model does
+
+@node("kg", name="front_battery_load", profile="legacy", inputs={"battery_mass": "kg"}, eq="m_bat · 1 (main), · 0.5 (sweep)")
+def front_battery_load_fraction(battery_mass, battery_load_front_fraction):
+    """Battery mass at the front position, as the legacy script loads it (Q3: main 1.25x in total)."""
+    return battery_mass * battery_load_front_fraction
+
+
+@node("kg", name="rear_battery_load", profile="legacy", inputs={"battery_mass": "kg"}, eq="m_bat · 0.25 (main), · 0.5 (sweep)")
+def rear_battery_load_fraction(battery_mass, battery_load_rear_fraction):
+    """Battery mass at the rear position, as the legacy script loads it (Q3)."""
+    return battery_mass * battery_load_rear_fraction
+
+
+@node("kg", name="front_cargo_load", profile="legacy", inputs={"cargo_mass": "kg"}, eq="m_c / 4 (main), 0 (sweep)")
+def front_cargo_load_fraction(cargo_mass, cargo_load_front_fraction):
+    """Cargo mass at the front position, as the legacy script loads it (Q3: main 1.25x in total)."""
+    return cargo_mass * cargo_load_front_fraction
+
+
+@node("kg", name="rear_cargo_load", profile="legacy", inputs={"cargo_mass": "kg"}, eq="m_c")
+def rear_cargo_load_fraction(cargo_mass, cargo_load_rear_fraction):
+    """Cargo mass at the rear position, as the legacy script loads it."""
+    return cargo_mass * cargo_load_rear_fraction
+
+
+@node("kg", name="front_battery_load", profile="corrected", inputs={"battery_mass": "kg"}, eq="m_bat · share")
+def front_battery_pack(battery_mass, battery_front_share):
+    """Front battery pack mass (the two packs add up to the battery)."""
+    return battery_mass * battery_front_share
+
+
+@node("kg", name="rear_battery_load", profile="corrected", inputs={"battery_mass": "kg"}, eq="m_bat · (1 − share)")
+def rear_battery_pack(battery_mass, battery_front_share):
+    """Rear battery pack mass."""
+    return battery_mass * (1.0 - battery_front_share)
+
+
+@node("kg", name="front_cargo_load", profile="corrected", inputs={"cargo_mass": "kg"}, eq="m_c · share")
+def front_cargo_bay(cargo_mass, cargo_front_share):
+    """Cargo in the front bay (the two bays add up to the cargo)."""
+    return cargo_mass * cargo_front_share
+
+
+@node("kg", name="rear_cargo_load", profile="corrected", inputs={"cargo_mass": "kg"}, eq="m_c · (1 − share)")
+def rear_cargo_bay(cargo_mass, cargo_front_share):
+    """Cargo in the rear bay."""
+    return cargo_mass * (1.0 - cargo_front_share)
+
+
+@node("m", inputs={"front_overhang": "m"}, eq="L104")
+def front_axle_position(front_overhang):
+    """Front axle position from the front bumper."""
+    return front_overhang
+
+
+@node("m", inputs={"front_overhang": "m", "wheelbase": "m"}, eq="L104 + L101")
+def rear_axle_position(front_overhang, wheelbase):
+    """Rear axle position from the front bumper."""
+    return front_overhang + wheelbase
+
+
+@node("m", name="front_motor_position", profile="legacy", inputs={"x_front_motor": "m"}, eq="layout x (main 0.4, sweep 0.322)")
+def front_motor_position_layout(x_front_motor):
+    """Front motor CG position as the script placed it (main: 0.4 m, not 300 mm from the axle)."""
+    return x_front_motor
+
+
+@node("m", name="front_motor_position", profile="corrected", inputs={"front_axle_position": "m", "motor_axle_offset": "m"}, eq="x_fa − 0.3 m")
+def front_motor_position_offset(front_axle_position, motor_axle_offset):
+    """Front motor CG 300 mm ahead of the front axle (the problem's packaging rule)."""
+    return front_axle_position - motor_axle_offset
+
+
+@node("m", name="rear_motor_position", profile="legacy", inputs={"x_rear_motor": "m"}, eq="layout x (3.022)")
+def rear_motor_position_layout(x_rear_motor):
+    """Rear motor CG position as the script placed it."""
+    return x_rear_motor
+
+
+@node("m", name="rear_motor_position", profile="corrected", inputs={"rear_axle_position": "m", "motor_axle_offset": "m"}, eq="x_ra − 0.3 m")
+def rear_motor_position_offset(rear_axle_position, motor_axle_offset):
+    """Rear motor CG 300 mm ahead of the rear axle."""
+    return rear_axle_position - motor_axle_offset
+
+
+@node("m", name="body_cg_height", profile="legacy", inputs={"vehicle_height": "m"}, eq="H101 / 3 from the ground")
+def body_cg_height_from_ground(vehicle_height):
+    """Body CG height as the script had it: a third of the height, measured from the ground."""
+    return vehicle_height / 3
+
+
+@node("m", name="body_cg_height", profile="corrected", inputs={"vehicle_height": "m", "ground_clearance": "m", "rail_height": "m"},
+      eq="floor + (H101 − floor)/3, floor = H156 + rail h")
+def body_cg_height_from_floor(vehicle_height, ground_clearance, rail_height):
+    """Body CG a third of the way from the floor (top of the frame rail) to the roof."""
+    floor = ground_clearance + rail_height
+    return floor + (vehicle_height - floor) / 3
+
+
+@node(None, inputs={
+    "front_cargo_load": "kg", "rear_cargo_load": "kg", "front_battery_load": "kg", "rear_battery_load": "kg",
+    "motor_mass": "kg", "inverter_mass": "kg", "gearbox_mass": "kg", "differential_mass": "kg", "axle_mass": "kg",
+    "infotainment_mass": "kg", "occupants_mass": "kg", "sunroof_mass": "kg", "body_mass": "kg",
+    "x_front_cargo": "m", "front_motor_position": "m", "x_front_gearbox": "m", "front_axle_position": "m",
+    "x_front_battery": "m", "x_infotainment": "m", "x_front_passengers": "m", "x_sunroof": "m",
+    "vehicle_length": "m", "x_rear_passengers": "m", "rear_motor_position": "m", "x_rear_gearbox": "m",
+    "rear_axle_position": "m", "x_rear_battery": "m", "x_rear_cargo": "m",
+    "ground_clearance": "m", "cargo_cg_offset": "m", "battery_cg_offset": "m", "motor_diameter": "m",
+    "inverter_height": "m", "gearbox_height": "m", "tyre_diameter": "m", "front_h_point": "m",
+    "rear_h_point": "m", "vehicle_height": "m", "body_cg_height": "m"},
+    eq="the scripts' 19 point masses, in their order, at (x, y)")
+def rail_loads(front_axle_motors, rear_axle_motors, front_cargo_load, rear_cargo_load, front_battery_load,
+               rear_battery_load, motor_mass, inverter_mass, gearbox_mass, differential_mass, axle_mass,
+               infotainment_mass, occupants_mass, sunroof_mass, body_mass,
+               x_front_cargo, front_motor_position, x_front_gearbox, front_axle_position, x_front_battery,
+               x_infotainment, x_front_passengers, x_sunroof, vehicle_length, x_rear_passengers,
+               rear_motor_position, x_rear_gearbox, rear_axle_position, x_rear_battery, x_rear_cargo,
+               ground_clearance, cargo_cg_offset, battery_cg_offset, motor_diameter, inverter_height,
+               gearbox_height, tyre_diameter, front_h_point, rear_h_point, vehicle_height, body_cg_height):
+    """The frame rail's point loads (masses; one beam carries everything, unsprung excluded)."""
+    h0 = ground_clearance
+    front_driven, rear_driven = float(front_axle_motors > 0), float(rear_axle_motors > 0)
+    y_cargo, y_battery, y_wheel = h0 + cargo_cg_offset, h0 + battery_cg_offset, h0 + tyre_diameter / 2
+    items = [
+        ("front cargo", front_cargo_load, x_front_cargo, y_cargo),
+        ("front motors", front_axle_motors * motor_mass, front_motor_position, h0 + motor_diameter / 2),
+        ("front inverters", front_axle_motors * inverter_mass, front_motor_position, h0 + inverter_height / 2),
+        ("front gearbox", front_driven * gearbox_mass, x_front_gearbox, h0 + gearbox_height / 2),
+        ("front differential", front_driven * differential_mass, x_front_gearbox, y_wheel),
+        ("front axle", axle_mass, front_axle_position, y_wheel),
+        ("front battery", front_battery_load, x_front_battery, y_battery),
+        ("infotainment", infotainment_mass, x_infotainment, front_h_point),
+        ("front passengers", occupants_mass / 2, x_front_passengers, front_h_point),
+        ("sunroof", sunroof_mass, x_sunroof, vehicle_height),
+        ("body", body_mass, vehicle_length / 2, body_cg_height),
+        ("rear passengers", occupants_mass / 2, x_rear_passengers, rear_h_point),
+        ("rear motors", rear_axle_motors * motor_mass, rear_motor_position, h0 + motor_diameter / 2),
+        ("rear inverters", rear_axle_motors * inverter_mass, rear_motor_position, h0 + inverter_height / 2),
+        ("rear gearbox", rear_driven * gearbox_mass, x_rear_gearbox, h0 + gearbox_height / 2),
+        ("rear differential", rear_driven * differential_mass, x_rear_gearbox, y_wheel),
+        ("rear axle", axle_mass, rear_axle_position, y_wheel),
+        ("rear battery", rear_battery_load, x_rear_battery, y_battery),
+        ("rear cargo", rear_cargo_load, x_rear_cargo, y_cargo),
+    ]
+    labels, masses, xs, ys = zip(*items)
+    return LoadList(labels, np.array(masses, dtype=float), np.array(xs, dtype=float), np.array(ys, dtype=float))
+
+
+@node("kg", inputs={"frame_mass": "kg"}, eq="Σ point masses + frame")
+def load_list_mass(rail_loads, frame_mass):
+    """Mass the frame-rail load list carries (corrected: equals the sprung mass)."""
+    return rail_loads.total() + frame_mass
+
+
+@node("N/m", inputs={"frame_mass": "kg", "vehicle_length": "m", "gravity": "m/s**2"}, eq="w = −m_fr · g / L108")
+def rail_distributed_load(frame_mass, vehicle_length, gravity):
+    """The frame's own weight as a uniform load over the car's length (downward negative)."""
+    return -frame_mass * gravity / vehicle_length
+
+
+@node(None, inputs={"gravity": "m/s**2"}, eq="P_i = −m_i g at x_i, in the list's order")
+def rail_point_loads(rail_loads, gravity):
+    """The load list as beam point loads (P [N], x [m]), downward negative."""
+    return np.column_stack((-rail_loads.masses * gravity, rail_loads.x))
+
+
+_BEAM_UNITS = {"rail_distributed_load": "N/m", "vehicle_length": "m", "front_axle_position": "m",
+               "rear_axle_position": "m"}
+
+
+@node(None, name="rail_beam", profile="legacy", inputs=_BEAM_UNITS, eq="SFBM sampler, NP = 1000 (Q4)")
+def rail_beam_faithful(rail_point_loads, rail_distributed_load, vehicle_length, front_axle_position, rear_axle_position):
+    """Shear and moment of the rail by the legacy sampler, artefacts included (Q4)."""
+    return beam.solve_beam(rail_point_loads, (front_axle_position, rear_axle_position), vehicle_length,
+                           rail_distributed_load, method="faithful")
+
+
+@node(None, name="rail_beam", profile="corrected", inputs=_BEAM_UNITS, eq="piecewise closed form")
+def rail_beam_exact(rail_point_loads, rail_distributed_load, vehicle_length, front_axle_position, rear_axle_position):
+    """Shear and moment of the rail, exact piecewise polynomials."""
+    return beam.solve_beam(rail_point_loads, (front_axle_position, rear_axle_position), vehicle_length,
+                           rail_distributed_load, method="exact")
+
+
+@node("N*m", eq="max |M(x)|")
+def rail_max_moment(rail_beam):
+    """Largest bending moment on the rail."""
+    return rail_beam.max_moment
+
+
+@node("m**4", inputs={"rail_width": "m", "rail_height": "m", "rail_thickness": "m"}, eq="I = [w h³ − (w−2t)(h−2t)³] / 12")
+def rail_second_moment(rail_width, rail_height, rail_thickness):
+    """Second moment of area of one rail about its horizontal axis."""
+    inner_w, inner_h = rail_width - 2 * rail_thickness, rail_height - 2 * rail_thickness
+    return (rail_width * rail_height ** 3 - inner_w * inner_h ** 3) / 12
+
+
+@node("MPa", inputs={"rail_max_moment": "N*m", "rail_height": "m", "rail_second_moment": "m**4"}, eq="σ = M_max · (h/2) / I")
+def rail_stress(rail_max_moment, rail_height, rail_second_moment):
+    """Largest bending stress in the rail's outer fibre."""
+    return rail_max_moment * rail_height / 2 / rail_second_moment / 1e6
+
+
+@node("m", name="rail_deflection", profile="legacy",
+      inputs={"sprung_mass": "kg", "gravity": "m/s**2", "wheelbase": "m", "steel_modulus": "Pa", "rail_second_moment": "m**4"},
+      eq="δ = m_s g L101³ / (48 E I)")
+def rail_deflection_midspan_point_load(sprung_mass, gravity, wheelbase, steel_modulus, rail_second_moment):
+    """Deflection as the script had it (Q5): the whole sprung weight at mid-wheelbase on one rail."""
+    return sprung_mass * gravity * wheelbase ** 3 / (48 * steel_modulus * rail_second_moment)
+
+
+@node("m", name="rail_deflection", profile="corrected",
+      inputs={**_BEAM_UNITS, "steel_modulus": "Pa", "rail_second_moment": "m**4"}, eq="max |y|, E I y'' = M(x), y(axles) = 0")
+def rail_deflection_elastic_curve(rail_point_loads, rail_distributed_load, vehicle_length, front_axle_position,
+                                  rear_axle_position, steel_modulus, rail_second_moment):
+    """Largest deflection anywhere on the rail (overhang tips included) from the elastic curve."""
+    return beam.elastic_deflection(rail_point_loads, (front_axle_position, rear_axle_position), vehicle_length,
+                                   rail_distributed_load, steel_modulus * rail_second_moment).max_deflection
+
+
+@node("MPa", inputs={"rail_stress_limit": "MPa", "rail_stress": "MPa"}, eq="215 MPa − σ", tags=("margin",))
+def rail_stress_margin(rail_stress_limit, rail_stress):
+    """How far the rail stress is below its limit."""
+    return rail_stress_limit - rail_stress
+
+
+@node(None, inputs={"rail_stress_margin": "MPa"}, eq="σ < 215 MPa", tags=("check",))
+def rail_stress_ok(rail_stress_margin):
+    """Frame-rail stress below the limit under normal loading."""
+    return bool(rail_stress_margin > 0)
+
+
+@node("mm", inputs={"rail_deflection_limit": "mm", "rail_deflection": "mm"}, eq="15 mm − δ", tags=("margin",))
+def rail_deflection_margin(rail_deflection_limit, rail_deflection):
+    """How far the rail deflection is below its limit."""
+    return rail_deflection_limit - rail_deflection
+
+
+@node(None, inputs={"rail_deflection_margin": "mm"}, eq="δ < 15 mm", tags=("check",))
+def rail_deflection_ok(rail_deflection_margin):
+    """Frame-rail deflection below the limit."""
+    return bool(rail_deflection_margin > 0)

@@ -1,0 +1,96 @@
+"""Springs and dampers from the ride-frequency requirement (legacy-static-lateral.md §10, corrected.md 15)."""
+from __future__ import annotations
+
+import math
+
+from ..node import node
+
+
+@node("kg", inputs={"sprung_mass": "kg"}, eq="m_s (1 − x_cg/L) / 2")
+def corner_sprung_mass_front(sprung_mass, sprung_cg_ratio):
+    """Sprung mass on one front corner."""
+    return sprung_mass * (1 - sprung_cg_ratio) / 2
+
+
+@node("kg", inputs={"sprung_mass": "kg"}, eq="m_s · x_cg/L / 2")
+def corner_sprung_mass_rear(sprung_mass, sprung_cg_ratio):
+    """Sprung mass on one rear corner."""
+    return sprung_mass * sprung_cg_ratio / 2
+
+
+def _legacy_spring(corner_mass, frequency, motion_ratio):
+    return 4 * math.pi ** 2 * frequency ** 2 * corner_mass * motion_ratio ** 2
+
+
+def _legacy_damper(corner_mass, frequency, damping_ratio):
+    return 4 * math.pi * damping_ratio * frequency * corner_mass
+
+
+def _natural_from_resonance(frequency, damping_ratio):
+    """ω_n from the transmissibility peak ω_peak = ω_n √((√(1 + 8ζ²) − 1) / (4ζ²)) [rad/s]."""
+    z2 = damping_ratio ** 2
+    ratio = math.sqrt((math.sqrt(1 + 8 * z2) - 1) / (4 * z2)) if z2 > 0 else 1.0
+    return 2 * math.pi * frequency / ratio
+
+
+def corrected_spring(corner_mass, frequency, damping_ratio, motion_ratio):
+    """Spring rate [N/m] giving the resonant ride frequency [Hz]: k_w / MR², k_w = m ω_n²."""
+    return corner_mass * _natural_from_resonance(frequency, damping_ratio) ** 2 / motion_ratio ** 2
+
+
+def corrected_damper(corner_mass, frequency, damping_ratio, motion_ratio):
+    """Damper rate [N s/m] at the damper: 2 ζ √(k_w m) / MR²."""
+    wheel_rate = corner_mass * _natural_from_resonance(frequency, damping_ratio) ** 2
+    return 2 * damping_ratio * math.sqrt(wheel_rate * corner_mass) / motion_ratio ** 2
+
+
+_F = {"corner_sprung_mass_front": "kg", "ride_frequency_front": "Hz"}
+_R = {"corner_sprung_mass_rear": "kg", "ride_frequency_rear": "Hz"}
+
+
+@node("N/m", name="spring_rate_front", profile="legacy", inputs=_F, eq="k = 4π² f² m_c MR² (Q8)")
+def spring_rate_front_legacy(corner_sprung_mass_front, ride_frequency_front, motion_ratio):
+    """Front spring rate as the script had it: natural frequency, MR² multiplying (Q8)."""
+    return _legacy_spring(corner_sprung_mass_front, ride_frequency_front, motion_ratio)
+
+
+@node("N/m", name="spring_rate_rear", profile="legacy", inputs=_R, eq="k = 4π² f² m_c MR² (Q8)")
+def spring_rate_rear_legacy(corner_sprung_mass_rear, ride_frequency_rear, motion_ratio):
+    """Rear spring rate as the script had it (Q8)."""
+    return _legacy_spring(corner_sprung_mass_rear, ride_frequency_rear, motion_ratio)
+
+
+@node("N*s/m", name="damping_front", profile="legacy", inputs=_F, eq="c = 4π ζ f m_c")
+def damping_front_legacy(corner_sprung_mass_front, ride_frequency_front, damping_ratio):
+    """Front damping as the script had it (no motion ratio)."""
+    return _legacy_damper(corner_sprung_mass_front, ride_frequency_front, damping_ratio)
+
+
+@node("N*s/m", name="damping_rear", profile="legacy", inputs=_R, eq="c = 4π ζ f m_c")
+def damping_rear_legacy(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio):
+    """Rear damping as the script had it (no motion ratio)."""
+    return _legacy_damper(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio)
+
+
+@node("N/m", name="spring_rate_front", profile="corrected", inputs=_F, eq="k = m ω_n² / MR², ω_n from the resonance peak")
+def spring_rate_front_resonance(corner_sprung_mass_front, ride_frequency_front, damping_ratio, motion_ratio):
+    """Front spring rate whose quarter car resonates at the target ride frequency."""
+    return corrected_spring(corner_sprung_mass_front, ride_frequency_front, damping_ratio, motion_ratio)
+
+
+@node("N/m", name="spring_rate_rear", profile="corrected", inputs=_R, eq="k = m ω_n² / MR², ω_n from the resonance peak")
+def spring_rate_rear_resonance(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio, motion_ratio):
+    """Rear spring rate whose quarter car resonates at the target ride frequency."""
+    return corrected_spring(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio, motion_ratio)
+
+
+@node("N*s/m", name="damping_front", profile="corrected", inputs=_F, eq="c = 2 ζ √(k_w m) / MR²")
+def damping_front_resonance(corner_sprung_mass_front, ride_frequency_front, damping_ratio, motion_ratio):
+    """Front damper rate for ζ = 0.3 at the wheel."""
+    return corrected_damper(corner_sprung_mass_front, ride_frequency_front, damping_ratio, motion_ratio)
+
+
+@node("N*s/m", name="damping_rear", profile="corrected", inputs=_R, eq="c = 2 ζ √(k_w m) / MR²")
+def damping_rear_resonance(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio, motion_ratio):
+    """Rear damper rate for ζ = 0.3 at the wheel."""
+    return corrected_damper(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio, motion_ratio)
