@@ -12,14 +12,15 @@ from pathlib import Path
 from bevgraph.data import read_mat_cycle, read_mat_motor, write_cycle, write_motor
 
 MOTORS = {"A": "MotorA_Data.mat", "B": "MotorB_Data.mat", "C": "MotorC_Data.mat"}
-# catalogue data of ../shared/spec/problem.md (SI units); legacy_gearbox is the study's fixed class
+# catalogue data of ../shared/spec/problem.md (SI units); an inverter box is length x height x width
+# (A 0.531 x 0.422 x 0.175 m); legacy_gearbox is the study's fixed gearbox class
 SPECS = {
     "A": dict(motor_mass=85.0, inverter_mass=35.0, pair_cost=7500.0, motor_diameter=0.39,
-              inverter_height=0.175, legacy_gearbox="high"),
+              inverter_height=0.422, legacy_gearbox="high"),
     "B": dict(motor_mass=41.0, inverter_mass=16.0, pair_cost=5200.0, motor_diameter=0.276,
-              inverter_height=0.18, legacy_gearbox="low"),
+              inverter_height=0.393, legacy_gearbox="low"),
     "C": dict(motor_mass=55.0, inverter_mass=12.0, pair_cost=5500.0, motor_diameter=0.28,
-              inverter_height=0.08, legacy_gearbox="high"),
+              inverter_height=0.2, legacy_gearbox="high"),
 }
 CYCLES = {"us06": "US06_Drive_Cycle.mat"}
 

@@ -32,7 +32,7 @@ _B10, _B21, _B30, _B31, _B32 = 1.0 / 2.0, 3.0 / 4.0, 2.0 / 9.0, 1.0 / 3.0, 4.0 /
 _LOAD_ITERATIONS = 60  # fixed-point iterations for the instant load transfer (contraction <= 0.3)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _locate(bp, x):
     """Prelookup with clipping (L §4.2): index and fraction; (N-2, 1) at or above the last point."""
     n = bp.size
@@ -40,11 +40,16 @@ def _locate(bp, x):
         return 0, 0.0
     if x >= bp[n - 1]:
         return n - 2, 1.0
-    i = np.searchsorted(bp, x, side="right") - 1
+    # guess from the mean spacing, then walk: O(1) on the (near-)uniform grids of maps and cycles
+    i = min(int((x - bp[0]) * (n - 1) / (bp[n - 1] - bp[0])), n - 2)
+    while bp[i] > x:
+        i -= 1
+    while bp[i + 1] <= x:
+        i += 1
     return i, (x - bp[i]) / (bp[i + 1] - bp[i])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def peak_torque(peak_speed, peak_torque_, omega, omega_max):
     """Available torque [N*m]: the peak curve with end values held, exactly 0 above omega_max."""
     if not -omega >= -omega_max:  # the legacy switch compares -omega with -omega_max
@@ -55,7 +60,7 @@ def peak_torque(peak_speed, peak_torque_, omega, omega_max):
     return (peak_torque_[i + 1] - peak_torque_[i]) * f + peak_torque_[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def efficiency(map_torque, map_speed, table, torque, omega):
     """Bilinear lookup of table[torque, speed], both inputs clipped to the grid (L §4.2)."""
     i, fi = _locate(map_torque, torque)
@@ -65,7 +70,7 @@ def efficiency(map_torque, map_speed, table, torque, omega):
     return (hi - lo) * fj + lo
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _reference(p, cyc_t, cyc_v, t):
     """Driver reference speed [m/s]: constant, or the cycle at t mod period, first value held."""
     if p[USE_CYCLE] == 0.0:
@@ -77,7 +82,7 @@ def _reference(p, cyc_t, cyc_v, t):
     return (cyc_v[i + 1] - cyc_v[i]) * f + cyc_v[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def _acceleration(p, d1, d2, a_load, moving, drag):
     """Vehicle acceleration [m/s^2] with the normal loads of acceleration a_load (L §4.3-4.5)."""
     fz1 = (p[MG_COS_B] - p[MG_SIN_H] - p[M_H] * a_load) / p[WHEELBASE]
@@ -88,7 +93,7 @@ def _acceleration(p, d1, d2, a_load, moving, drag):
     return (f1 + f2 - roll - drag - p[GRADE_FORCE]) * p[MASS_EFF_INV]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
@@ -130,7 +135,7 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del):
     return v, a, dv, di, power, omega, torque, eta
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
     """Run major steps k_first .. k_first+n_steps-1 (L §2 order), logging each into log[:, j].
 

@@ -25,6 +25,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 METHODS = ("faithful", "exact")
 NP_LEGACY = 1000  # the legacy sampler's NP (§4)
+_POWERS = np.arange(3, -1, -1)
 
 
 def _freeze(obj) -> None:
@@ -221,9 +222,9 @@ def _pieces(loc, f, w, x0, x1, length):
 
 def _piece_extremum(h, shear0, slope, m0):
     """Offset t in [0, h] where the shear crosses zero (0 if it does not) and M there."""
-    t = np.divide(-shear0, slope, out=np.zeros(np.broadcast(shear0, slope).shape),
-                  where=slope != 0)
-    t = np.clip(t, 0.0, h)
+    shape = np.broadcast_shapes(np.shape(h), np.shape(shear0), np.shape(slope))
+    reach = (slope != 0) & (np.abs(shear0) <= np.abs(slope) * h)  # |t| <= h: no overflow
+    t = np.clip(np.divide(-shear0, slope, out=np.zeros(shape), where=reach), 0.0, h)
     return t, m0 + shear0 * t + slope * t * t / 2
 
 
@@ -371,9 +372,13 @@ def elastic_deflection(loads, supports, length, w=0.0, ei=1.0, *, w_span=None) -
     c0 = -y[i1] - c1 * xb[i1]
     best = (-1.0, 0.0, 0.0)
     for k in range(h.size):
-        roots = np.roots([slope[k] / 6, shear0[k] / 2, m0[k], theta[k] + c1])
+        # EI*y' on the piece as a cubic in tau = t/h in [0, 1]; leading terms negligible
+        # there are dropped so that a tiny w cannot wreck the root finder
+        c = np.array([slope[k] / 6, shear0[k] / 2, m0[k], theta[k] + c1]) * h[k] ** _POWERS
+        big = np.flatnonzero(np.abs(c) > 1e-13 * np.abs(c).max())
+        tau = np.roots(c[big[0]:]) if big.size else np.zeros(0)
         # every candidate lies on the curve, so real parts of near-double roots are safe
-        t = np.concatenate(([0.0, h[k]], np.clip(roots.real, 0.0, h[k])))
+        t = np.concatenate(([0.0, h[k]], h[k] * np.clip(tau.real, 0.0, 1.0)))
         yk = (y[k] + (theta[k] + c1) * t + m0[k] * t**2 / 2 + shear0[k] * t**3 / 6
               + slope[k] * t**4 / 24 + c1 * xb[k] + c0) / ei
         j = int(np.argmax(np.abs(yk)))

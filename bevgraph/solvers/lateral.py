@@ -21,9 +21,12 @@ corrected one (they resist it); zero aligning stiffness removes them.
   :class:`CorrectedSkidpadResult`; :func:`understeer_gradient` in deg/g.
 
 Legacy log (Q12, Q13). Simulink's ode45 steps on every 0.01 s hit of the (unused) steering
-sources and logs every step, plus 6 start-up steps in the first 0.02 s. Here each logged step
-is one Dormand-Prince step (the ode45 tableau): at these step sizes the rtol 1e-5 error test
-always passes, so ode45 takes exactly these steps. The start-up samples sit at 0.01*5^-k s,
+sources and logs every step, plus 6 start-up steps in the first 0.02 s. Here a numba
+Dormand-Prince (the ode45 tableau, rtol 1e-5, auto AbsTol) steps from logged sample to logged
+sample: at the design speeds every 0.01 s step passes the error test, so these are exactly
+ode45's steps. A step that fails it (e.g. below about 2 m/s, where the model gets stiff) is
+split into sub-steps that are not logged: the solution stays accurate but Simulink, which
+logs sub-steps, would shift the window there. The start-up samples sit at 0.01*5^-k s,
 k = 6..1 (ode45-like growth by 5x); their times do not matter: the averaging window starts at
 sample 50 (t = 0.43 s) and |v'| falls from its t = 0 spike, only their count shifts the window.
 The radius is the mean of the circumradius over samples 50..N-1 (1-based); lat_max is
@@ -57,6 +60,8 @@ LOG_DT = 0.01  # s, sample time of the steering sources = ode45 major-step grid 
 STARTUP_SAMPLES = 6  # ode45 start-up steps in the first 0.02 s (calibrated, §11)
 WINDOW_FIRST = 50  # first sample (1-based) of the radius mean (Q12)
 MAX_YAW_RATE = 20.0  # rad/s, the model's stop condition
+RTOL, ABS_TOL_START = 1e-5, 1e-8  # ode45 RelTol; auto AbsTol = max(1e-8, RelTol max|x| so far)
+MAX_SUBSTEPS = 100_000  # per logged interval: bounds a run that ode45 could not step
 STEADY_TOL = 1e-12  # fast method: |v - v_ss| + L |r - r_ss| <= STEADY_TOL * V counts as steady
 METHODS = ("fast", "faithful")
 
@@ -72,6 +77,7 @@ _DP = np.array([
     [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0],
     [35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
 ])
+_DP_ERR = np.array([71 / 57600, 0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
 
 
 @dataclass(frozen=True)
@@ -123,7 +129,9 @@ class SteadyState:
 
     steer_deg [deg]; lateral_velocity v [m/s]; yaw_rate r [rad/s]; radius [m]: CG path radius
     sqrt(V^2 + v^2)/|r|; front_force, rear_force [N]: axle lateral tyre forces (2 tyres, wheel
-    frame); converged: False when Newton found no steady state (other fields then NaN).
+    frame); converged: False when Newton found no steady state (other fields then NaN);
+    stable: the (v, r) dynamics at this steer decay to it (both eigenvalues in the left half
+    plane); an oversteering car loses it above its critical speed.
     """
 
     speed: float
@@ -134,6 +142,7 @@ class SteadyState:
     front_force: float
     rear_force: float
     converged: bool
+    stable: bool
 
 
 @dataclass(frozen=True, eq=False)
@@ -316,38 +325,73 @@ def _path_radii(x, y):
 
 
 @njit(cache=True)
+def _dp_step(p, speed, delta, y, k, yt, h, scale):
+    """One Dormand-Prince step of size h from y (k[0] = f(y)): stages into k[1:], the 5th-order
+    solution into yt (k[6] = f(yt)); returns the ode45 error norm max |err_i| / scale_i."""
+    for s in range(6):
+        for j in range(5):
+            acc = 0.0
+            for q in range(s + 1):
+                acc += _DP[s, q] * k[q, j]
+            yt[j] = y[j] + h * acc
+        _deriv(p, speed, delta, yt, k[s + 1])
+    err = 0.0
+    for j in range(5):
+        e = 0.0
+        for q in range(7):
+            e += _DP_ERR[q] * k[q, j]
+        err = max(err, abs(h * e) / scale[j])
+    return err
+
+
+@njit(cache=True)
 def _run(p, speed, delta, startup, n_grid, v_ref, r_ref, radius_ref, tol, rec):
-    """Walk the legacy log: t = 0, the start-up times, then k*LOG_DT for k = 1..n_grid, one
-    Dormand-Prince step per logged sample. Sums R_i - radius_ref over the window (samples
-    WINDOW_FIRST..N-1, 1-based) and max |v'|. tol > 0: stop once (v, r) is within
-    tol*V of (v_ref, r_ref). rec (N x 7 or 0 x 7): log rows t, v, r, X, Y, psi, v'.
+    """Walk the legacy log: t = 0, the start-up times, then k*LOG_DT for k = 1..n_grid.
+
+    Each logged interval is one Dormand-Prince step when it passes ode45's error test (rtol
+    1e-5, auto AbsTol), else it is split into unlogged sub-steps. Sums R_i - radius_ref over
+    the window (samples WINDOW_FIRST..N-1, 1-based) and max |v'|. tol > 0: stop once (v, r)
+    is within tol*V of (v_ref, r_ref). rec (N x 7 or 0 x 7): log rows t, v, r, X, Y, psi, v'.
     Returns (status, deviation sum, lat_max, samples logged)."""
     n = 1 + startup.size + n_grid
     length = p[2] + p[3]
     k = np.zeros((7, 5))
     y = np.zeros(5)
     yt = np.empty(5)
+    peak = np.zeros(5)  # largest |x| so far (auto AbsTol)
+    scale = np.full(5, ABS_TOL_START)
     _deriv(p, speed, delta, y, k[0])
     lat_max = abs(k[0, 0])
     if rec.shape[0]:
         rec[0, :] = 0.0
         rec[0, 6] = k[0, 0]
     x1 = y1 = x2 = y2 = 0.0  # positions of samples idx-2 and idx-1
-    t_prev = 0.0
+    t_now = 0.0
+    h_try = startup[0] if startup.size else LOG_DT
     dev = 0.0
     for idx in range(1, n):
         t = startup[idx - 1] if idx <= startup.size else (idx - startup.size) * LOG_DT
-        h = t - t_prev
-        t_prev = t
-        for s in range(6):
-            for j in range(5):
-                acc = 0.0
-                for q in range(s + 1):
-                    acc += _DP[s, q] * k[q, j]
-                yt[j] = y[j] + h * acc
-            _deriv(p, speed, delta, yt, k[s + 1])
-        y[:] = yt
-        k[0, :] = k[6, :]
+        for _ in range(MAX_SUBSTEPS):
+            last = h_try >= t - t_now
+            h = t - t_now if last else h_try
+            err = _dp_step(p, speed, delta, y, k, yt, h, scale)
+            if not math.isfinite(err):
+                return _NON_FINITE, dev, lat_max, idx
+            # ode45 step-size update: factor 0.8 (tol/err)^(1/5) within [0.1, 5]; a step cut
+            # short by the sample hit does not shrink the next one
+            grow = 5.0 if err < 1e-30 else min(5.0, max(0.1, 0.8 * err ** -0.2))
+            h_try = max(h_try, h * grow) if last and err <= 1.0 else h * grow
+            if err <= 1.0:
+                y[:] = yt
+                k[0, :] = k[6, :]
+                for j in range(5):
+                    peak[j] = max(peak[j], abs(y[j]))
+                    scale[j] = max(ABS_TOL_START, RTOL * peak[j])
+                t_now = t if last else t_now + h
+                if last:
+                    break
+        else:
+            return _NON_FINITE, dev, lat_max, idx
         lat_max = max(lat_max, abs(k[0, 0]))
         if idx >= WINDOW_FIRST:  # sample idx-1 (0-based) now has both neighbours
             dev += _circumradius(x2, y2, x1, y1, y[2], y[3]) - radius_ref
@@ -356,8 +400,6 @@ def _run(p, speed, delta, startup, n_grid, v_ref, r_ref, radius_ref, tol, rec):
             rec[idx, 0] = t
             rec[idx, 1:6] = y
             rec[idx, 6] = k[0, 0]
-        if not (math.isfinite(y[0]) and math.isfinite(y[1])):
-            return _NON_FINITE, dev, lat_max, idx + 1
         if y[1] > MAX_YAW_RATE:
             return _YAW_STOP, dev, lat_max, idx + 1
         if tol > 0.0 and abs(y[0] - v_ref) + length * abs(y[1] - r_ref) <= tol * speed:
@@ -372,10 +414,12 @@ def _steady(model: BicycleModel, speed: float, delta: float, radius: float) -> S
     ok, v, r, delta = _newton(p, speed, delta, radius)
     if not ok:
         nan = math.nan
-        return SteadyState(speed, nan, nan, nan, nan, nan, nan, False)
+        return SteadyState(speed, nan, nan, nan, nan, nan, nan, False, False)
     _, _, fyf, fyr = _rates(p, speed, v, r, delta)
+    _, _, f_v, f_r, _, g_v, g_r, _ = _rates_jacobian(p, speed, v, r, delta)
+    stable = f_v + g_r < 0.0 and f_v * g_r - f_r * g_v > 0.0
     path_radius = math.hypot(speed, v) / abs(r) if r else math.inf
-    return SteadyState(speed, delta * DEG, v, r, path_radius, fyf, fyr, True)
+    return SteadyState(speed, delta * DEG, v, r, path_radius, fyf, fyr, True, stable)
 
 
 def steady_state(model: BicycleModel, speed: float, steer_deg: float) -> SteadyState:
@@ -540,7 +584,8 @@ def corrected_skidpad(model: BicycleModel, steer_deg: float, *, radius: float = 
     (a_y = V^2/R); each axle's lateral force within friction x its static load (m g b/L front,
     m g a/L rear). lateral_accel_max: the lowest V^2/R on that circle at which an axle force
     reaches its limit (scan in 0.1 g steps, then a root). skidpad_speed: the root over speed
-    at steer_deg [deg] (the legacy steer) of R_ss(V) = radius; skidpad_diameter = 2 R_ss there.
+    at steer_deg [deg] (the legacy steer) of R_ss(V) = radius, on the stable branch, bracketed
+    on 1, 2, 4 .. 1024 m/s; skidpad_diameter = 2 R_ss there.
     """
     front_limit, rear_limit = (friction * w for w in _axle_loads(model, g))
     kus = understeer_gradient(model, g)
@@ -558,8 +603,9 @@ def corrected_skidpad(model: BicycleModel, steer_deg: float, *, radius: float = 
     v_sat = _first_root(saturation, math.sqrt(1e-3 * g * radius), np.sqrt(accel_grid * radius))
     accel_max = v_sat * v_sat / radius if v_sat is not None else math.nan
 
-    def radius_error(speed):
-        return steady_radius(model, speed, steer_deg) - radius
+    def radius_error(speed):  # on the stable branch only: past it lie spurious large-slip roots
+        st = steady_state(model, speed, steer_deg)
+        return st.radius - radius if st.stable else math.nan
 
     v_pad = _first_root(radius_error, 1.0, 2.0 ** np.arange(1, 11))  # 2 .. 1024 m/s
     pad_diameter = 2.0 * steady_radius(model, v_pad, steer_deg) if v_pad is not None \

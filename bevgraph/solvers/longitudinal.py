@@ -364,7 +364,7 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
         simulated += done
         if out.code != _k.SEGMENT_END:
             break
-        if lap_steps and out.laps_skipped == 0 and math.isnan(out.lap_energy):
+        if lap_steps and math.isnan(out.lap_energy):
             if previous is not None and _repeats(previous, s):
                 out.lap_energy, out.lap_distance = s[_k.E] - previous[_k.E], s[_k.X] - previous[_k.X]
                 k = _skip_laps(p, s, k, out, lap_steps, k_stop)
@@ -383,10 +383,11 @@ def _repeats(a: np.ndarray, b: np.ndarray) -> bool:
 
 
 def _skip_laps(p, s, k: int, out: _Outcome, lap_steps: int, k_stop: int) -> int:
-    """Advance the boundary state s (at step k) over the whole laps that end before the stop.
+    """Advance the boundary state s (at step k) by the whole laps that end before the stop.
 
-    Skips j laps with E + (j+1)*lap_energy still short of... the useful energy reached no
-    earlier than the lap after the jump, and never past the stop step. Returns the new k.
+    The jump keeps the energy at the new boundary below the useful energy, so the run still
+    ends at the first major step with nothing left, within the next lap or at its end; it never
+    jumps past the stop step. Returns the new k.
     """
     laps_left = (k_stop - k) // lap_steps - 1
     if p[_k.BATTERY_STOP] != 0.0 and out.lap_energy > 0.0:
@@ -463,6 +464,7 @@ def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
     breakpoint with surplus <= 0 brackets the first root.
     """
     p = _params(vehicle, motor, 1.0)
+    p[_k.OMEGA_MAX] = math.inf  # the cut-off is the separate bound; up to it the curve holds
     motor_arrays = _motor_arrays(motor)
     cyc_t, cyc_v = _NO_CYCLE
 

@@ -1,7 +1,10 @@
 """Understeer gradient and the skidpad (legacy-static-lateral.md §9, §11; corrected.md 13-14)."""
 from __future__ import annotations
 
+import math
+
 from ..node import node
+from ..solvers import lateral
 
 
 @node("deg/(m/s**2)", name="kus", profile="legacy", inputs={"mass": "kg", "cornering_stiffness_front": "N/deg",
@@ -19,3 +22,114 @@ def kus_axle_loads(mass, gravity, cg_a, cg_b, wheelbase, cornering_stiffness_fro
     weight = mass * gravity
     front, rear = weight * cg_b / wheelbase, weight * cg_a / wheelbase
     return front / (2 * cornering_stiffness_front) - rear / (2 * cornering_stiffness_rear)
+
+
+_BICYCLE_UNITS = {"mass": "kg", "yaw_inertia": "kg*m**2", "cg_a": "m", "cg_b": "m",
+                  "cornering_stiffness_front": "N/deg", "cornering_stiffness_rear": "N/deg",
+                  "aligning_stiffness_front": "N*m/deg", "aligning_stiffness_rear": "N*m/deg"}
+
+
+def _bicycle(mass, yaw_inertia, cg_a, cg_b, cornering_stiffness_front, cornering_stiffness_rear,
+             aligning_stiffness_front, aligning_stiffness_rear, sign):
+    return lateral.BicycleModel(mass=mass, yaw_inertia=yaw_inertia, cg_a=cg_a, cg_b=cg_b,
+                                cornering_front=cornering_stiffness_front, cornering_rear=cornering_stiffness_rear,
+                                aligning_front=aligning_stiffness_front, aligning_rear=aligning_stiffness_rear,
+                                aligning_sign=sign)
+
+
+@node(None, name="bicycle_model", profile="legacy", inputs=_BICYCLE_UNITS, eq="aligning moments add to the turn (Q10)")
+def bicycle_model_legacy(mass, yaw_inertia, cg_a, cg_b, cornering_stiffness_front, cornering_stiffness_rear,
+                         aligning_stiffness_front, aligning_stiffness_rear):
+    """2-DOF bicycle model with the legacy aligning-moment sign, which adds yaw moment (Q10)."""
+    return _bicycle(mass, yaw_inertia, cg_a, cg_b, cornering_stiffness_front, cornering_stiffness_rear,
+                    aligning_stiffness_front, aligning_stiffness_rear, +1.0)
+
+
+@node(None, name="bicycle_model", profile="corrected", inputs=_BICYCLE_UNITS, eq="aligning moments resist the turn")
+def bicycle_model_corrected(mass, yaw_inertia, cg_a, cg_b, cornering_stiffness_front, cornering_stiffness_rear,
+                            aligning_stiffness_front, aligning_stiffness_rear):
+    """2-DOF bicycle model with aligning moments resisting the turn."""
+    return _bicycle(mass, yaw_inertia, cg_a, cg_b, cornering_stiffness_front, cornering_stiffness_rear,
+                    aligning_stiffness_front, aligning_stiffness_rear, -1.0)
+
+
+@node(None, name="skidpad_run", profile="legacy", expensive=True,
+      inputs={"skidpad_steer": "deg", "skidpad_start_speed": "m/s", "skidpad_speed_step": "m/s",
+              "skidpad_lateral_accel": "m/s**2"},
+      eq="0.5 m/s steps until the 200 s mean radius is in [49.5, 50.5] m, then 1000 s")
+def skidpad_run_speed_search(bicycle_model, skidpad_steer, skidpad_start_speed, skidpad_speed_step, skidpad_max_steps,
+                             skidpad_lateral_accel):
+    """The legacy skidpad procedure (bounded: a search that cannot converge says so)."""
+    return lateral.legacy_skidpad(bicycle_model, skidpad_steer, skidpad_start_speed, speed_step=skidpad_speed_step,
+                                  max_steps=int(skidpad_max_steps), pass_accel=skidpad_lateral_accel)
+
+
+@node(None, name="skidpad_run", profile="corrected",
+      inputs={"skidpad_steer": "deg", "skidpad_radius": "m", "skidpad_lateral_accel": "gee", "gravity": "m/s**2"},
+      eq="steady state on the 50 m circle at 0.8 g; speed root-found at the legacy steer")
+def skidpad_run_steady_state(bicycle_model, skidpad_steer, skidpad_radius, skidpad_lateral_accel,
+                             friction_coefficient, gravity):
+    """Steady-state skidpad check with friction limits (corrected.md 13)."""
+    return lateral.corrected_skidpad(bicycle_model, skidpad_steer, radius=skidpad_radius,
+                                     lateral_g=skidpad_lateral_accel, friction=friction_coefficient, g=gravity)
+
+
+@node("m/s", name="skidpad_speed", profile="legacy", eq="final V of the search")
+def skidpad_speed_search(skidpad_run):
+    """Skidpad speed the legacy search ended at (NaN if it did not converge)."""
+    return skidpad_run.speed if skidpad_run.converged else math.nan
+
+
+@node("m/s", name="skidpad_speed", profile="corrected", eq="V with R_ss(V) = 50 m at the legacy steer")
+def skidpad_speed_root(skidpad_run):
+    """Speed whose steady radius at the legacy steer angle is the skidpad radius."""
+    return skidpad_run.skidpad_speed
+
+
+@node("m", name="skidpad_diameter", profile="legacy", eq="2 · mean 3-point radius of the 1000 s run")
+def skidpad_diameter_mean_radius(skidpad_run):
+    """Skidpad diameter as the legacy procedure measured it."""
+    return skidpad_run.diameter
+
+
+@node("m", name="skidpad_diameter", profile="corrected", eq="2 R_ss at the root-found speed")
+def skidpad_diameter_steady(skidpad_run):
+    """Steady-state path diameter at the skidpad speed."""
+    return skidpad_run.skidpad_diameter
+
+
+@node("m/s**2", name="lateral_accel_max", profile="legacy", eq="max |v'| over the log (Q9: not a_y)")
+def lateral_accel_max_logged(skidpad_run):
+    """What the legacy model logged as lateral acceleration: max |v'| (the t = 0 spike)."""
+    return skidpad_run.lateral_accel_max
+
+
+@node("m/s**2", name="lateral_accel_max", profile="corrected", eq="highest steady V²/R on the circle before an axle saturates")
+def lateral_accel_max_steady(skidpad_run):
+    """Highest steady lateral acceleration on the skidpad circle within the friction limits."""
+    return skidpad_run.lateral_accel_max
+
+
+@node("m/s**2", name="skidpad_margin", profile="legacy", tags=("margin",),
+      inputs={"lateral_accel_max": "m/s**2", "skidpad_lateral_accel": "m/s**2"}, eq="max|v'| − 0.8 g")
+def skidpad_margin_logged(lateral_accel_max, skidpad_lateral_accel):
+    """Legacy skidpad test as a margin (vacuous: max|v'| is the t = 0 spike)."""
+    return lateral_accel_max - skidpad_lateral_accel
+
+
+@node("m/s**2", name="skidpad_margin", profile="corrected", tags=("margin",), eq="a_y,max − 0.8 g")
+def skidpad_margin_steady(skidpad_run):
+    """Lateral acceleration to spare on the skidpad circle."""
+    return skidpad_run.lateral_accel_margin
+
+
+@node(None, name="skidpad_ok", profile="legacy", tags=("check",), eq="converged and max|v'| ≥ 0.8 g")
+def skidpad_ok_logged(skidpad_run):
+    """Legacy turning check (the script stored it as `turnning_result`, Q14)."""
+    return bool(skidpad_run.converged and skidpad_run.passed)
+
+
+@node(None, name="skidpad_ok", profile="corrected", tags=("check",), eq="understeer, steady solution, axle forces ≤ μ F_z")
+def skidpad_ok_steady(skidpad_run):
+    """Turns on the 100 m skidpad at 0.8 g."""
+    return bool(skidpad_run.ok)

@@ -139,7 +139,7 @@ def body_cg_height_from_floor(vehicle_height, ground_clearance, rail_height):
     "vehicle_length": "m", "x_rear_passengers": "m", "rear_motor_position": "m", "x_rear_gearbox": "m",
     "rear_axle_position": "m", "x_rear_battery": "m", "x_rear_cargo": "m",
     "ground_clearance": "m", "cargo_cg_offset": "m", "battery_cg_offset": "m", "motor_diameter": "m",
-    "inverter_height": "m", "gearbox_height": "m", "tyre_diameter": "m", "front_h_point": "m",
+    "inverter_height": "m", "gearbox_cg_offset": "m", "tyre_diameter": "m", "front_h_point": "m",
     "rear_h_point": "m", "vehicle_height": "m", "body_cg_height": "m"},
     eq="the scripts' 19 point masses, in their order, at (x, y)")
 def rail_loads(front_axle_motors, rear_axle_motors, front_cargo_load, rear_cargo_load, front_battery_load,
@@ -149,7 +149,7 @@ def rail_loads(front_axle_motors, rear_axle_motors, front_cargo_load, rear_cargo
                x_infotainment, x_front_passengers, x_sunroof, vehicle_length, x_rear_passengers,
                rear_motor_position, x_rear_gearbox, rear_axle_position, x_rear_battery, x_rear_cargo,
                ground_clearance, cargo_cg_offset, battery_cg_offset, motor_diameter, inverter_height,
-               gearbox_height, tyre_diameter, front_h_point, rear_h_point, vehicle_height, body_cg_height):
+               gearbox_cg_offset, tyre_diameter, front_h_point, rear_h_point, vehicle_height, body_cg_height):
     """The frame rail's point loads (masses; one beam carries everything, unsprung excluded)."""
     h0 = ground_clearance
     front_driven, rear_driven = float(front_axle_motors > 0), float(rear_axle_motors > 0)
@@ -158,7 +158,7 @@ def rail_loads(front_axle_motors, rear_axle_motors, front_cargo_load, rear_cargo
         ("front cargo", front_cargo_load, x_front_cargo, y_cargo),
         ("front motors", front_axle_motors * motor_mass, front_motor_position, h0 + motor_diameter / 2),
         ("front inverters", front_axle_motors * inverter_mass, front_motor_position, h0 + inverter_height / 2),
-        ("front gearbox", front_driven * gearbox_mass, x_front_gearbox, h0 + gearbox_height / 2),
+        ("front gearbox", front_driven * gearbox_mass, x_front_gearbox, h0 + gearbox_cg_offset),
         ("front differential", front_driven * differential_mass, x_front_gearbox, y_wheel),
         ("front axle", axle_mass, front_axle_position, y_wheel),
         ("front battery", front_battery_load, x_front_battery, y_battery),
@@ -169,7 +169,7 @@ def rail_loads(front_axle_motors, rear_axle_motors, front_cargo_load, rear_cargo
         ("rear passengers", occupants_mass / 2, x_rear_passengers, rear_h_point),
         ("rear motors", rear_axle_motors * motor_mass, rear_motor_position, h0 + motor_diameter / 2),
         ("rear inverters", rear_axle_motors * inverter_mass, rear_motor_position, h0 + inverter_height / 2),
-        ("rear gearbox", rear_driven * gearbox_mass, x_rear_gearbox, h0 + gearbox_height / 2),
+        ("rear gearbox", rear_driven * gearbox_mass, x_rear_gearbox, h0 + gearbox_cg_offset),
         ("rear differential", rear_driven * differential_mass, x_rear_gearbox, y_wheel),
         ("rear axle", axle_mass, rear_axle_position, y_wheel),
         ("rear battery", rear_battery_load, x_rear_battery, y_battery),

@@ -105,6 +105,8 @@ INPUTS = [
     Input("gearbox_high_mass", "kg", 45.0, "high-torque gearbox mass", bounds=(0.0, 500.0)),
     Input("gearbox_low_height", "m", 0.4, "low-torque gearbox box height", bounds=(0.0, 2.0)),
     Input("gearbox_high_height", "m", 0.5, "high-torque gearbox box height", bounds=(0.0, 2.0)),
+    Input("gearbox_low_length", "m", 0.25, "low-torque gearbox box length", bounds=(0.0, 2.0)),
+    Input("gearbox_high_length", "m", 0.3, "high-torque gearbox box length", bounds=(0.0, 2.0)),
     Input("gearbox_torque_limit", "N*m", 300.0, "continuous torque rating of the low-torque gearbox", bounds=(0.0, 1e5)),
     Input("continuous_torque_fraction", "", 0.7, "continuous torque / peak torque", bounds=(0.01, 1.0)),
     # -- costs

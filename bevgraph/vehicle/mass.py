@@ -145,10 +145,19 @@ def gearbox_mass(gearbox_high_torque, gearbox_low_mass, gearbox_high_mass):
     return gearbox_high_mass if gearbox_high_torque else gearbox_low_mass
 
 
-@node("m", inputs={"gearbox_low_height": "m", "gearbox_high_height": "m"}, eq="high ? 0.5 : 0.4")
-def gearbox_height(gearbox_high_torque, gearbox_low_height, gearbox_high_height):
-    """Height of the gearbox packaging box."""
-    return gearbox_high_height if gearbox_high_torque else gearbox_low_height
+@node("m", name="gearbox_cg_offset", profile="legacy", inputs={"gearbox_low_length": "m", "gearbox_high_length": "m"},
+      eq="box length / 2 (0.3 × 0.5 m box: 0.15)")
+def gearbox_cg_offset_box_length(gearbox_high_torque, gearbox_low_length, gearbox_high_length):
+    """Gearbox CG above the ground-clearance line as the script had it: half the box's first
+    dimension (its length), not its height. Kept: the published CG height needs it."""
+    return (gearbox_high_length if gearbox_high_torque else gearbox_low_length) / 2
+
+
+@node("m", name="gearbox_cg_offset", profile="corrected", inputs={"gearbox_low_height": "m", "gearbox_high_height": "m"},
+      eq="box height / 2")
+def gearbox_cg_offset_box_height(gearbox_high_torque, gearbox_low_height, gearbox_high_height):
+    """Gearbox CG above the ground-clearance line: half the packaging box's height."""
+    return (gearbox_high_height if gearbox_high_torque else gearbox_low_height) / 2
 
 
 @node("m**2", inputs={"rail_width": "m", "rail_height": "m", "rail_thickness": "m"}, eq="A = w·h − (w−2t)(h−2t)")

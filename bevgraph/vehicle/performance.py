@@ -1,0 +1,228 @@
+"""Longitudinal performance: top speed, 0-100 km/h, range, slope, continuous torque.
+
+The three legacy Simulink models (legacy-longitudinal.md) and their corrected counterparts
+(corrected.md 8-12) run in ``bevgraph.solvers.longitudinal``; here the graph builds the plant
+from the static model and reads the scalars off the (cached) runs.
+"""
+from __future__ import annotations
+
+import math
+
+from ..node import node
+from ..solvers import longitudinal as sim
+
+# configuration -> (front driven, rear driven, motors per driven axle n_ax)
+DRIVELINE = {"FWD1": (True, False, 1), "FWD2": (True, False, 2), "RWD1": (False, True, 1),
+             "RWD2": (False, True, 2), "AWD2": (True, True, 1), "AWD4": (True, True, 2)}
+
+_PLANT_UNITS = {
+    "mass": "kg", "cg_a": "m", "cg_b": "m", "cg_height": "m", "wheelbase": "m", "tyre_diameter": "m",
+    "vehicle_width": "m", "vehicle_height": "m", "air_density": "kg/m**3", "brake_gain": "N",
+    "battery_capacity": "J", "gravity": "m/s**2", "driver_kp": "s/m", "driver_ki": "1/m"}
+
+
+def _plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter, vehicle_width, vehicle_height,
+           drag_coefficient, air_density, rolling_coefficient, friction_coefficient, brake_gain,
+           driveline_efficiency, drive_ratio, motor_count, battery_capacity, useful_capacity,
+           rotating_mass_factor, gravity, driver_kp, driver_ki, grade_force_with_g):
+    front, rear, per_axle = DRIVELINE[configuration]
+    return sim.Vehicle(
+        mass=mass, cg_a=cg_a, cg_b=cg_b, cg_height=cg_height, wheelbase=wheelbase, tyre_radius=tyre_diameter / 2,
+        frontal_area=vehicle_width * vehicle_height, drag_coefficient=drag_coefficient, air_density=air_density,
+        rolling_coefficient=rolling_coefficient, friction_coefficient=friction_coefficient, brake_gain=brake_gain,
+        driveline_efficiency=driveline_efficiency, drive_ratio=drive_ratio, motors_per_axle=per_axle,
+        motor_count=int(motor_count), front_driven=front, rear_driven=rear, battery_energy=battery_capacity,
+        useful_fraction=useful_capacity, rotating_mass_factor=rotating_mass_factor, g=gravity,
+        kp=driver_kp, ki=driver_ki, grade_force_with_g=grade_force_with_g)
+
+
+@node(None, name="longitudinal_plant", profile="legacy", inputs=_PLANT_UNITS, eq="frontal area W103·H101, grade force m·sin θ (no g)")
+def longitudinal_plant_legacy(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter, vehicle_width,
+                              vehicle_height, drag_coefficient, air_density, rolling_coefficient, friction_coefficient,
+                              brake_gain, driveline_efficiency, drive_ratio, motor_count, battery_capacity,
+                              useful_capacity, rotating_mass_factor, gravity, driver_kp, driver_ki):
+    """Plant of the legacy Simulink models; its grade block multiplies sin θ by the mass only (L4.5)."""
+    return _plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter, vehicle_width, vehicle_height,
+                  drag_coefficient, air_density, rolling_coefficient, friction_coefficient, brake_gain,
+                  driveline_efficiency, drive_ratio, motor_count, battery_capacity, useful_capacity,
+                  rotating_mass_factor, gravity, driver_kp, driver_ki, grade_force_with_g=False)
+
+
+@node(None, name="longitudinal_plant", profile="corrected", inputs=_PLANT_UNITS, eq="grade force m·g·sin θ")
+def longitudinal_plant_corrected(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter, vehicle_width,
+                                 vehicle_height, drag_coefficient, air_density, rolling_coefficient,
+                                 friction_coefficient, brake_gain, driveline_efficiency, drive_ratio, motor_count,
+                                 battery_capacity, useful_capacity, rotating_mass_factor, gravity, driver_kp,
+                                 driver_ki):
+    """Plant of the longitudinal runs with the grade force including g (corrected.md 8)."""
+    return _plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter, vehicle_width, vehicle_height,
+                  drag_coefficient, air_density, rolling_coefficient, friction_coefficient, brake_gain,
+                  driveline_efficiency, drive_ratio, motor_count, battery_capacity, useful_capacity,
+                  rotating_mass_factor, gravity, driver_kp, driver_ki, grade_force_with_g=True)
+
+
+# -- the expensive runs
+
+@node(None, name="max_run", profile="legacy", inputs={"time_step": "s"}, expensive=True,
+      eq="ode3, fixed step, full throttle until the battery is empty or 10 000 s")
+def max_run_legacy(longitudinal_plant, motor_map, time_step):
+    """The legacy `max` model: full-throttle run with its traces."""
+    return sim.legacy_max_run(longitudinal_plant, motor_map, time_step)
+
+
+@node(None, name="max_run", profile="corrected", expensive=True, eq="full throttle from rest to 100 km/h, converged step")
+def max_run_corrected(longitudinal_plant, motor_map):
+    """Full-throttle run from rest to 100 km/h with its traces (corrected.md 9)."""
+    return sim.accel_run(longitudinal_plant, motor_map)
+
+
+@node(None, name="range_run", profile="legacy", inputs={"time_step": "s"}, expensive=True,
+      eq="ode3, PI driver without anti-windup on the repeated cycle, stop when the useful energy is used")
+def range_run_legacy(longitudinal_plant, motor_map, cycle, time_step):
+    """The legacy `range` model on the repeated drive cycle."""
+    return sim.legacy_range_run(longitudinal_plant, motor_map, cycle, time_step)
+
+
+@node(None, name="range_run", profile="corrected", expensive=True,
+      eq="PI driver with anti-windup on the repeated cycle, distance at 95 % energy used")
+def range_run_corrected(longitudinal_plant, motor_map, cycle):
+    """Range run on the repeated drive cycle (corrected.md 10)."""
+    return sim.range_run(longitudinal_plant, motor_map, cycle)
+
+
+@node(None, name="slope_run", profile="legacy", inputs={"time_step": "s", "slope_speed": "m/s"}, expensive=True,
+      eq="ode3, PI driver at 30 km/h on the grade for 1000 s")
+def slope_run_legacy(longitudinal_plant, motor_map, time_step, slope_grade, slope_speed):
+    """The legacy `slope` model."""
+    return sim.legacy_slope_run(longitudinal_plant, motor_map, time_step, grade=slope_grade, speed=slope_speed)
+
+
+@node(None, name="slope_run", profile="corrected", inputs={"slope_speed": "m/s"},
+      eq="steady state: wheel force within traction, torque within 0.7 · peak")
+def slope_run_steady_state(longitudinal_plant, motor_map, slope_grade, slope_speed, continuous_torque_fraction):
+    """Steady-state check of the 12 % grade at 30 km/h (corrected.md 11)."""
+    return sim.slope_check(longitudinal_plant, motor_map, grade=slope_grade, speed=slope_speed,
+                           continuous_fraction=continuous_torque_fraction)
+
+
+# -- what the user reads
+
+@node("km/h", name="top_speed", profile="legacy", eq="3.6 · max v over the major steps")
+def top_speed_sampled(max_run):
+    """Top speed as the legacy model logged it: the sampled maximum, cut-off chatter included."""
+    return max_run.top_speed * 3.6
+
+
+@node(None, eq="min(cut-off speed, root of tractive force = road load)")
+def top_speed_solution(longitudinal_plant, motor_map):
+    """The highest sustainable speed and what limits it (corrected.md 9)."""
+    return sim.top_speed(longitudinal_plant, motor_map)
+
+
+@node("km/h", name="top_speed", profile="corrected", eq="= top_speed_solution")
+def top_speed_sustainable(top_speed_solution):
+    """Highest sustainable speed on the flat."""
+    return top_speed_solution.speed * 3.6
+
+
+@node("km/h", eq="ω_max · r / i")
+def cutoff_speed(longitudinal_plant, motor_map):
+    """Speed at which the motor reaches its cut-off speed."""
+    return sim.cutoff_speed(longitudinal_plant, motor_map) * 3.6
+
+
+@node("s", name="accel_0_100", profile="legacy", eq="first major step at or above 100 km/h, else 1 s")
+def accel_0_100_sampled(max_run):
+    """0-100 km/h time as logged: a multiple of the step, 1 s when 100 km/h is never reached."""
+    return max_run.accel_0_100
+
+
+@node("s", name="accel_0_100", profile="corrected", eq="interpolated 100 km/h crossing, inf if never")
+def accel_0_100_crossing(max_run):
+    """0-100 km/h time (infinite when 100 km/h is never reached)."""
+    return max_run.accel_0_100
+
+
+@node("km", eq="x at the stop / 1000")
+def range(range_run):
+    """Distance on one charge over repeated drive cycles."""
+    if not range_run.finished:
+        raise sim.SimulationError(f"the range run did not finish ({range_run.stop_reason})")
+    return range_run.range / 1000
+
+
+@node("Wh/km", eq="E_used / range")
+def energy_per_km(range_run):
+    """Electrical energy drawn per kilometre of the range run."""
+    return range_run.energy_per_km
+
+
+@node("", name="slope_margin", profile="legacy", inputs={"slope_speed": "m/s"}, tags=("margin",),
+      eq="1 − |v − v_ref| / 1 mm/s at 1000 s")
+def slope_margin_speed_error(slope_run, slope_speed):
+    """Legacy pass test as a margin: how far the final speed error is inside the 1 mm/s tolerance."""
+    return 1.0 - abs(slope_run.error) / 1e-3
+
+
+@node("", name="slope_margin", profile="corrected", tags=("margin",),
+      eq="min(traction margin / traction limit, torque margin / torque limit)")
+def slope_margin_relative(slope_run):
+    """Relative margin of the grade check: the tighter of traction and continuous torque."""
+    return min(slope_run.traction_margin / slope_run.traction_limit if slope_run.traction_limit > 0 else -math.inf,
+               slope_run.torque_margin / slope_run.torque_limit if slope_run.torque_limit > 0 else -math.inf)
+
+
+@node("m/s", eq="v − v_ref at the last logged step", profile="legacy")
+def slope_speed_error(slope_run):
+    """Speed error of the legacy slope run at its end."""
+    return slope_run.error
+
+
+@node("N", profile="corrected", eq="μ Σ F_z(driven) − F_required")
+def slope_traction_margin(slope_run):
+    """Traction to spare holding 30 km/h on the grade."""
+    return slope_run.traction_margin
+
+
+@node("N*m", profile="corrected", eq="0.7 · T_peak(ω) − T_required")
+def slope_torque_margin(slope_run):
+    """Continuous torque to spare (per motor) holding 30 km/h on the grade."""
+    return slope_run.torque_margin
+
+
+@node(None, name="slope_ok", profile="legacy", tags=("check",), eq="|v − v_ref| < 1 mm/s at 1000 s")
+def slope_ok_converged(slope_run):
+    """Legacy slope test: the PI driver converged to 30 km/h (practically always true: no g in the grade force)."""
+    return bool(slope_run.passed)
+
+
+@node(None, name="slope_ok", profile="corrected", tags=("check",), eq="traction and continuous torque suffice")
+def slope_ok_steady_state(slope_run):
+    """Climbs a 12 % grade at 30 km/h in steady state."""
+    return bool(slope_run.ok)
+
+
+@node(None, profile="corrected", expensive=True, eq="one lap from rest, corrected driver")
+def continuous_torque_run(longitudinal_plant, motor_map, cycle, continuous_torque_fraction):
+    """RMS motor torque and speed over one drive-cycle lap (corrected.md 12)."""
+    return sim.continuous_torque_check(longitudinal_plant, motor_map, cycle,
+                                       continuous_fraction=continuous_torque_fraction)
+
+
+@node("N*m", profile="corrected", tags=("margin",), eq="0.7 · T_peak(ω_rms) − T_rms")
+def continuous_torque_margin(continuous_torque_run):
+    """Continuous torque to spare over a drive-cycle lap (per motor)."""
+    return continuous_torque_run.margin
+
+
+@node(None, profile="corrected", tags=("check",), inputs={"continuous_torque_margin": "N*m"},
+      eq="T_rms ≤ 0.7 · T_peak(ω_rms) and slope_ok")
+def continuous_torque_ok(continuous_torque_margin, slope_ok):
+    """Never exceeds the continuous torque limit in continuous operation (cycle and grade)."""
+    return bool(continuous_torque_margin >= 0 and slope_ok)
+
+
+@node(None, profile="corrected", tags=("check",), inputs={"accel_0_100": "s"}, eq="0-100 km/h reached")
+def accel_ok(accel_0_100):
+    """Reaches 100 km/h at all (an infinite 0-100 time makes the design infeasible)."""
+    return bool(math.isfinite(accel_0_100))
