@@ -14,6 +14,7 @@ import click
 from . import report
 from .cache import ResultCache, default_cache_dir
 from .errors import BevgraphError, InputError, NodeEvaluationError
+from .explore.commands import register as register_exploration
 from .model import Model, load
 
 FORMATS = click.Choice(["table", "json", "csv"])
@@ -146,6 +147,9 @@ def check(model, profile, sets):
     expensive = sum(node.expensive for node in m.graph.nodes.values())
     click.echo(f"ok: {m.name} [{m.profile}]: {len(m.graph.nodes)} nodes valid, {len(cheap)} cheap nodes evaluated, "
                f"{expensive} expensive nodes not run")
+
+
+register_exploration(cli)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -1,0 +1,1 @@
+"""Design-space exploration: sweeps, frame-rail sizing, optimiser, plots (drivers and recorders)."""
