@@ -65,6 +65,12 @@ def eval_cmd(nodes, model, profile, sets, no_cache, fmt):
     else:
         click.echo(f"{m.name} [{m.profile}]")
         click.echo(report.values_table(rows, {n: m.node(n).description for n in names}))
+        checks = [n for n, v, _ in rows if "check" in m.node(n).tags]
+        failed = [n for n in checks if not m.value(n)]
+        if checks:
+            verdict = f"FAILS {len(failed)} of {len(checks)} requirement checks: {', '.join(failed)}" if failed \
+                else f"meets all {len(checks)} requirement checks"
+            click.echo(f"\n{m.name} [{m.profile}] {verdict}")
 
 
 @cli.command()

@@ -215,7 +215,7 @@ class Session:
         except KeyError:
             pass
         node = self.graph.nodes[name]
-        started = time.perf_counter()
+        seconds = 0.0
         if name in self._given:
             value, origin = self._given[name]
         elif node.is_input:
@@ -227,10 +227,12 @@ class Session:
             for dep, factor in self.graph.plan[name]:
                 x = self._value(dep)
                 args.append(x if factor is None or factor == 1.0 else x * factor)
+            started = time.perf_counter()
             value, origin = self._compute(node, args)
+            seconds = time.perf_counter() - started  # this node's own time, dependencies excluded
         self._memo[name] = value
         self._origin[name] = origin
-        self._seconds[name] = time.perf_counter() - started
+        self._seconds[name] = seconds
         return value
 
     def _compute(self, node: Node, args: list[Any]) -> tuple[Any, str]:

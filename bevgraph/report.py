@@ -60,14 +60,26 @@ def values_csv(rows: Iterable[tuple[str, Any, str | None]]) -> str:
 
 
 def values_table(rows: list[tuple[str, Any, str | None]], descriptions: dict[str, str]) -> str:
-    cells = [(n, fmt_value(v), fmt_unit(u), descriptions.get(n, "")) for n, v, u in rows]
+    """Aligned table; a check shows PASS/FAIL with its margin (``X_ok`` pairs with ``X_margin``)."""
+    values = {n: (v, u) for n, v, u in rows}
+    margins_shown = {n[:-3] + "_margin" for n, v, _ in rows
+                     if n.endswith("_ok") and isinstance(v, (bool, np.bool_)) and n[:-3] + "_margin" in values}
+    cells = []
+    for n, v, u in rows:
+        if n in margins_shown:
+            continue
+        note = descriptions.get(n, "")
+        margin = values.get(n[:-3] + "_margin") if n.endswith("_ok") else None
+        if margin is not None:
+            mv, mu = margin
+            note = f"margin {fmt_value(mv)} {fmt_unit(mu)}".rstrip() + f"  {note}"
+        cells.append((n, fmt_value(v), fmt_unit(u), note))
     wn = max((len(c[0]) for c in cells), default=4)
     wv = max((len(c[1]) for c in cells), default=5)
     wu = max((len(c[2]) for c in cells), default=4)
     lines = []
     for n, v, u, d in cells:
-        mark = {"PASS": "  ok", "FAIL": "  <-- FAILS"}.get(v, "")
-        lines.append(f"{n:<{wn}}  {v:>{wv}}  {u:<{wu}}  {d}{mark}".rstrip())
+        lines.append(f"{n:<{wn}}  {v:>{wv}}  {u:<{wu}}  {d}".rstrip())
     return "\n".join(lines)
 
 
@@ -79,10 +91,10 @@ def explain_text(tree: Explanation) -> str:
         unit = fmt_unit(item.unit)
         value = fmt_value(item.value) + (f" {unit}" if unit else "")
         detail = f"[{item.origin}]"
-        if item.variant != "input":
+        if item.variant not in ("input", item.name):
             detail += f" {item.variant}"
         if item.equation:
-            detail += f": {item.equation}"
+            detail += f" {item.equation}"
         if item.seconds >= 1e-4:
             detail += f" ({item.seconds * 1e3:.1f} ms)"
         tail = "  (shown above)" if item.repeated else ("  ..." if item.truncated else "")

@@ -70,7 +70,7 @@ def parse_quantity(text: str | float | int, unit: str) -> float:
             else:
                 got = str(q.units)
                 if not same_dimension(got, unit):
-                    raise UnitError(f"{raw!r} is in {fmt_unit(got)}, which is not convertible to {fmt_unit(unit)}")
+                    raise UnitError(f"{raw!r} is in {q.units:~P}, which is not convertible to {fmt_unit(unit) or 'a pure number'}")
                 value = float(q.to(parse_unit(unit)).magnitude)
     if math.isnan(value):
         raise UnitError("NaN is not a value")

@@ -73,19 +73,18 @@ def sfbm_loop(loads, supports, length, w, x0, x1, n_points=1000):
     return r_a, r_b, np.array(xs), np.array(ss), np.array(ms)
 
 
-# --- independent closed form (Macaulay brackets) for dense numerical checks -----------------
+# --- independent closed form (Macaulay brackets) for dense numerical checks ------------------
 
-def macaulay(loads, supports, length, w, x0, x1, x):
-    """Shear (left limit), moment and double integral of the moment at x."""
-    res = beam.solve_beam(loads, supports, length, w, "exact", w_span=(x0, x1))
-    pos = np.array([supports[0]] + [p[1] for p in loads] + [supports[1]])
-    f = np.array([res.reaction_a] + [p[0] for p in loads] + [res.reaction_b])
-    d = np.maximum(x[:, None] - pos, 0.0)
-    u = [np.maximum(x - x0, 0.0), np.maximum(x - x1, 0.0)]
-    shear = ((x[:, None] > pos) * f).sum(axis=1) + w * (u[0] - u[1])
-    moment = (d * f).sum(axis=1) + w * (u[0] ** 2 - u[1] ** 2) / 2
-    moment2 = (d**3 * f).sum(axis=1) / 6 + w * (u[0] ** 4 - u[1] ** 4) / 24
-    return shear, moment, moment2
+def macaulay_moment(loads, supports, length, w, x0, x1, x):
+    """M(x) = sum F_i <x - x_i> + w (<x - x0>^2 - <x - x1>^2) / 2, reactions from statics."""
+    p = np.array([q[0] for q in loads] + [0.0])
+    xp = np.array([q[1] for q in loads] + [0.0])
+    r = np.linalg.solve([[1.0, 1.0], supports],
+                        [-(p.sum() + w * (x1 - x0)), -((p * xp).sum() + w * (x1**2 - x0**2) / 2)])
+    pos = np.concatenate((supports, xp))
+    f = np.concatenate((r, p))
+    u0, u1 = np.maximum(x - x0, 0.0), np.maximum(x - x1, 0.0)
+    return (np.maximum(x[:, None] - pos, 0.0) * f).sum(axis=1) + w * (u0**2 - u1**2) / 2
 
 
 @st.composite
@@ -103,7 +102,7 @@ def beams(draw, max_loads=8):
     return loads, (s1, s2), length, w, span
 
 
-# --- golden data: final design, main script (reference-values.md) ---------------------------
+# --- golden data: final design, main script (reference-values.md) ----------------------------
 
 @pytest.fixture(scope="module")
 def faithful():
@@ -165,11 +164,11 @@ def test_table_artefact_is_the_sampler(exact):
     # the exact beam gives 19.228 on both sides of the zero loads at 0.4
     for a, b in ((0.28, 0.4), (0.4, 0.622)):
         inside = (exact.x > a) & (exact.x < b)
-        c0 = np.polynomial.Polynomial.fit(exact.x[inside], exact.moment[inside], 2).convert().coef[0]
-        assert round(c0, 3) == 19.228
+        fit = np.polynomial.Polynomial.fit(exact.x[inside], exact.moment[inside], 2)
+        assert round(fit.convert().coef[0], 3) == 19.228
 
 
-# --- vectorised sampler == loop reference (§15) ---------------------------------------------
+# --- vectorised sampler == loop reference (§15) ----------------------------------------------
 
 def assert_matches_loop(loads, supports, length, w, span):
     r_a, r_b, xs, ss, ms = sfbm_loop(loads, supports, length, w, *span)
@@ -217,7 +216,7 @@ def test_exact_free_ends_golden():
 
 def dense_check(loads, supports, length, w, span, res):
     x = np.linspace(0.0, length, 40001)
-    _, moment, _ = macaulay(loads, supports, length, w, *span, x)
+    moment = macaulay_moment(loads, supports, length, w, *span, x)
     dense = np.abs(moment).max()
     tol = 1e-9 * (dense + 1.0)
     assert res.max_moment >= dense - tol  # the exact max is a true max ...
@@ -232,7 +231,7 @@ def test_exact_properties(case):
     dense_check(*case, res)
     # the diagram agrees with the independent closed form away from the jumps
     loads, supports, length, w, span = case
-    _, moment, _ = macaulay(loads, supports, length, w, *span, res.x)
+    moment = macaulay_moment(loads, supports, length, w, *span, res.x)
     np.testing.assert_allclose(res.moment, moment, rtol=0,
                                atol=1e-9 * (np.abs(moment).max() + 1.0))
     assert np.abs(res.moment).max() == pytest.approx(res.max_moment, rel=1e-12, abs=1e-12)
@@ -319,7 +318,7 @@ def test_max_moment_many_random(case, ws):
 def numeric_deflection(loads, supports, length, w, span, ei):
     """max |y| by double cumulative trapezoid of M/EI, y = 0 at both supports."""
     x = np.union1d(np.linspace(0.0, length, 50001), supports)
-    _, moment, _ = macaulay(loads, supports, length, w, *span, x)
+    moment = macaulay_moment(loads, supports, length, w, *span, x)
     y = cumulative_trapezoid(cumulative_trapezoid(moment / ei, x, initial=0), x, initial=0)
     i1, i2 = np.searchsorted(x, supports)
     y -= y[i1] + (y[i2] - y[i1]) * (x - x[i1]) / (x[i2] - x[i1])

@@ -149,7 +149,8 @@ def test_understeer_radius_grows_with_speed():
     speeds = np.arange(1.0, 60.0, 2.5)
     radii = [steady_radius(FINAL, v, 6.0) for v in speeds]
     assert np.all(np.diff(radii) > 0)
-    assert radii[0] == pytest.approx(2.7 / math.tan(math.radians(6.0)), rel=2e-3)  # kinematic
+    kinematic = math.hypot(2.7 / math.tan(math.radians(6.0)), FINAL.cg_b)  # CG, low speed
+    assert radii[0] == pytest.approx(kinematic, rel=2e-3)
     assert understeer_gradient(FINAL) > 0
 
 

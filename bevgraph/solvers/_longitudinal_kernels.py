@@ -3,6 +3,12 @@
 Internal to :mod:`bevgraph.solvers.longitudinal`, which builds the parameter vector ``p`` and
 the state vector ``s`` (index names below). Spec references: legacy-longitudinal.md (L) §2-6,
 corrected.md (C) 8-10.
+
+The CORRECTED flag replaces the legacy fixed-step constructs by their continuous-time limits:
+weight transfer from the current acceleration instead of the Unit Delay, a PI integrator that
+stops while the pedal command is saturated, and the torque cut-off acting as an upper limit of
+the speed integrator (the car is held at v_cut with the torque that balances the road load, the
+sliding solution the legacy torque switch chatters around).
 """
 from __future__ import annotations
 
@@ -14,8 +20,8 @@ from numba import njit
 # ---- parameter vector p (SI units); flags are 0.0 / 1.0
 (H, MASS_EFF_INV, M_H, MG_COS_A, MG_COS_B, MG_SIN_H, WHEELBASE, ROLL, DRAG, GRADE_FORCE,
  MU, BRAKE_GAIN, DRIVE_GAIN, WHEEL_RADIUS, RATIO, MOTOR_COUNT, OMEGA_MAX, FRONT_ON, REAR_ON,
- KP, KI, V_REF, V_MARK, V_STOP, E_USEFUL, USE_DRIVER, USE_CYCLE, ANTI_WINDUP, INSTANT_LOADS,
- BATTERY_STOP, N_PARAMS) = range(31)
+ V_CUT, KP, KI, V_REF, V_MARK, V_STOP, E_USEFUL, USE_DRIVER, USE_CYCLE, CORRECTED, BATTERY_STOP,
+ N_PARAMS) = range(31)
 
 # ---- state vector s: the continuous states, the memories and the bookkeeping of the run
 (V, I, X, E, A_DEL, V_MAX, T_MARK, T_MARK_INTERP, V_PREV, X_PREV, E_PREV, X_END, T_END,
@@ -83,14 +89,36 @@ def _reference(p, cyc_t, cyc_v, t):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _acceleration(p, d1, d2, a_load, moving, drag):
-    """Vehicle acceleration [m/s^2] with the normal loads of acceleration a_load (L §4.3-4.5)."""
+def normal_loads(p, a_load):
+    """Front and rear normal loads [N] at acceleration a_load (L §4.3)."""
     fz1 = (p[MG_COS_B] - p[MG_SIN_H] - p[M_H] * a_load) / p[WHEELBASE]
     fz2 = (p[MG_SIN_H] + p[M_H] * a_load + p[MG_COS_A]) / p[WHEELBASE]
+    return fz1, fz2
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _acceleration(p, d1, d2, a_load, moving, drag):
+    """Vehicle acceleration [m/s^2] with the normal loads of acceleration a_load (L §4.4-4.5)."""
+    fz1, fz2 = normal_loads(p, a_load)
     f1 = min(max(d1, -p[MU] * fz1), p[MU] * fz1)
     f2 = min(max(d2, -p[MU] * fz2), p[MU] * fz2)
     roll = p[ROLL] * (fz1 + fz2) if moving else 0.0
     return (f1 + f2 - roll - drag - p[GRADE_FORCE]) * p[MASS_EFF_INV]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def drive_for_force(target, limit_front, limit_rear, front_on, rear_on):
+    """Smallest drive force per driven axle [N] whose traction-clipped sum is target.
+
+    Every driven axle gets the same drive force, clipped at its own limit (L §4.4); beyond the
+    total traction limit the answer is capped at the largest axle limit.
+    """
+    if front_on and rear_on:
+        low, high = min(limit_front, limit_rear), max(limit_front, limit_rear)
+        if target <= 2.0 * low:
+            return 0.5 * target
+        return min(target - low, high)
+    return min(target, limit_front if front_on else limit_rear)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -101,7 +129,11 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del):
     the starting guess of the instant load transfer (corrected).
     """
     peak_w, peak_t, map_w, map_t, table = motor
+    corrected = p[CORRECTED] != 0.0
     v = v_state if v_state > 0.0 else 0.0  # limited integrator: a state <= 0 reads as 0
+    at_limit = corrected and v_state >= p[V_CUT]
+    if at_limit:
+        v = p[V_CUT]
     if p[USE_DRIVER] == 0.0:
         acc, brk, di = 1.0, 0.0, 0.0
     else:
@@ -110,28 +142,36 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del):
         acc = min(max(u, 0.0), 1.0)
         brk = max(min(u, 0.0), -1.0)  # the brake pedal is negative (L §4.1)
         di = e
-        if p[ANTI_WINDUP] != 0.0 and (u >= 1.0 or u <= -1.0):
+        if corrected and (u >= 1.0 or u <= -1.0):
             di = 0.0  # C 10: no integration while the pedal command is saturated
-    omega = v / p[WHEEL_RADIUS] * p[RATIO]
+    omega = p[OMEGA_MAX] if at_limit else v / p[WHEEL_RADIUS] * p[RATIO]
     torque = acc * peak_torque(peak_w, peak_t, omega, p[OMEGA_MAX])
-    eta = efficiency(map_t, map_w, table, torque, omega)
-    # zero torque draws no power, whatever the map says there (motor C has eta < 0 at T = 0)
-    power = p[MOTOR_COUNT] * omega * torque / eta if torque != 0.0 else 0.0
     drive = torque * p[DRIVE_GAIN]
     brake = p[BRAKE_GAIN] * brk  # on both axles, whatever the layout (L §4.4)
     d1 = brake + p[FRONT_ON] * drive
     d2 = brake + p[REAR_ON] * drive
     drag = p[DRAG] * v * v
     a = _acceleration(p, d1, d2, a_del, v > 0.0, drag)
-    if p[INSTANT_LOADS] != 0.0:
-        # C 9: weight transfer from the current acceleration (the algebraic loop the Unit
-        # Delay breaks). a -> acceleration(a) is a contraction (slope <= 2 mu h_cg / (1.1 L)).
+    if corrected:
+        # weight transfer from the current acceleration (the algebraic loop the Unit Delay
+        # breaks): a -> acceleration(a) is a contraction (slope <= 2 mu h_cg / (1.1 L))
         for _ in range(_LOAD_ITERATIONS):
             a_next = _acceleration(p, d1, d2, a, v > 0.0, drag)
             if a_next == a:
                 break
             a = a_next
-    dv = a if (v_state > 0.0 or a > 0.0) else 0.0  # limited integrator: no push below 0
+        if at_limit and a > 0.0:
+            # held at the cut-off: the torque that balances the road load (static loads, a = 0)
+            fz1, fz2 = normal_loads(p, 0.0)
+            resist = p[ROLL] * (fz1 + fz2) + drag + p[GRADE_FORCE]
+            torque = drive_for_force(resist, p[MU] * fz1, p[MU] * fz2, p[FRONT_ON] != 0.0,
+                                     p[REAR_ON] != 0.0) / p[DRIVE_GAIN]
+            a = 0.0
+    eta = efficiency(map_t, map_w, table, torque, omega)
+    # zero torque draws no power, whatever the map says there (motor C has eta < 0 at T = 0)
+    power = p[MOTOR_COUNT] * omega * torque / eta if torque != 0.0 else 0.0
+    pushed_below = v_state <= 0.0 and not a > 0.0
+    dv = 0.0 if (pushed_below or (at_limit and a >= 0.0)) else a  # limited integrator
     return v, a, dv, di, power, omega, torque, eta
 
 
@@ -153,6 +193,8 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
         t = k * h
         if s[V] <= 0.0:
             s[V] = 0.0  # limited integrator: reset the state at the major step
+        elif p[CORRECTED] != 0.0 and s[V] > p[V_CUT]:
+            s[V] = p[V_CUT]
         y[0], y[1], y[2], y[3] = s[V], s[I], s[X], s[E]
         a_del = s[A_DEL]
         v, a, f0[0], f0[1], f0[3], omega, torque, eta = evaluate(p, motor, cyc_t, cyc_v, t, y[0], y[1], a_del)

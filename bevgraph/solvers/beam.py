@@ -4,7 +4,8 @@ Pure numeric: floats and numpy arrays in SI units (N, m, N/m, N*m), no units lib
 graph. One beam of length L [m] on two supports s1 < s2 [m] carries point loads ``(P, x)``
 [N, m] (downward negative, in the caller's order) and a uniform load w [N/m] over
 ``w_span = (x0, x1)`` (default the whole beam). Spec: legacy-static-lateral.md §3-§5, §15;
-corrected.md items 4-5.
+corrected.md items 4-5. Shear S(x) is the sum of the forces left of x (up positive) and
+M(x) = integral of S from 0 (sagging positive), so both vanish beyond the free ends.
 
 Two methods:
 
@@ -98,9 +99,9 @@ class BeamParts:
         shear0 = sp[start] + su[start] * wr
         slope = (su[end] - su[start]) / h * wr  # w inside w_span, else 0
         m0 = mp[start] + mu[start] * wr
-        m1 = mp[end] + mu[end] * wr
+        # piece starts plus zero crossings (clipped: piece ends); M(L) = 0 needs no check
         _, m_star = _piece_extremum(h, shear0, slope, m0)
-        return np.maximum(np.maximum(_max_abs(m0), _max_abs(m1)), _max_abs(m_star)).reshape(w.shape)
+        return np.maximum(_max_abs(m0), _max_abs(m_star)).reshape(w.shape)
 
 
 def _max_abs(m):
@@ -135,7 +136,7 @@ class Deflection:
     deflection: float
 
 
-# --- inputs ---------------------------------------------------------------------------------
+# --- inputs ----------------------------------------------------------------------------------
 
 def _setup(loads, supports, length, w, w_span):
     """Validated arrays: positions and forces of the internal list [R_A, P_1..P_n, R_B] (§4)."""
@@ -164,12 +165,14 @@ def _setup(loads, supports, length, w, w_span):
     return loc, f, w, x0, x1, length
 
 
-def _check_method(method: str) -> None:
+def _check(method: str, n_points: int) -> None:
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if not (isinstance(n_points, (int, np.integer)) and n_points >= 1):
+        raise ValueError(f"n_points must be a positive integer, got {n_points!r}")
 
 
-# --- faithful: the legacy sampler (§4), vectorised (§15) ------------------------------------
+# --- faithful: the legacy sampler (§4), vectorised (§15) -------------------------------------
 
 def _shear_strict(xq, loc, f, w, x0, x1):
     """S(x): forces strictly left of x, plus the uniform load up to x (§4)."""
@@ -206,7 +209,7 @@ def _faithful(loc, f, w, x0, x1, length, n_points):
     return x_out, s_out, m_out
 
 
-# --- exact: piecewise closed form -----------------------------------------------------------
+# --- exact: piecewise closed form ------------------------------------------------------------
 
 def _pieces(loc, f, w, x0, x1, length):
     """Breakpoints xb and per piece k on [xb[k], xb[k+1]]: length h, shear just right of
@@ -253,7 +256,7 @@ def _exact_diagram(loc, f, w, x0, x1, length, n_points):
     return x, shear, moment, float(m_cand[i]), float(x_cand[i])
 
 
-# --- public API -----------------------------------------------------------------------------
+# --- public API ------------------------------------------------------------------------------
 
 def solve_beam(loads, supports, length, w=0.0, method="exact", *, w_span=None,
                n_points=NP_LEGACY) -> BeamResult:
@@ -264,7 +267,7 @@ def solve_beam(loads, supports, length, w=0.0, method="exact", *, w_span=None,
     method: "faithful" (legacy sampler, §4, n_points = NP) or "exact" (closed form;
     n_points sets the plotting grid only).
     """
-    _check_method(method)
+    _check(method, n_points)
     loc, f, w, x0, x1, length = _setup(loads, supports, length, w, w_span)
     if method == "faithful":
         x, shear, moment = _faithful(loc, f, w, x0, x1, length, n_points)
@@ -295,10 +298,10 @@ def moment_parts(loads, supports, length, method="exact", *, w_span=None,
                  n_points=NP_LEGACY) -> BeamParts:
     """Point-load part and unit-uniform-load part of the diagram (see :class:`BeamParts`);
     M(w) = moment_point + w*moment_unit for a uniform load w [N/m] over w_span."""
-    _check_method(method)
+    _check(method, n_points)
     loc, f_point, _, x0, x1, length = _setup(loads, supports, length, 0.0, w_span)
-    _, f_unit, *_ = _setup(np.zeros((0, 2)), supports, length, 1.0, (x0, x1))
-    f_unit = np.concatenate(([f_unit[0]], np.zeros(loc.size - 2), [f_unit[-1]]))
+    positions_only = np.asarray(loads, dtype=float).reshape(-1, 2) * (0.0, 1.0)
+    _, f_unit, *_ = _setup(positions_only, supports, length, 1.0, (x0, x1))
     if method == "faithful":
         x, sp, mp = _faithful(loc, f_point, 0.0, x0, x1, length, n_points)
         _, su, mu = _faithful(loc, f_unit, 1.0, x0, x1, length, n_points)
@@ -332,6 +335,7 @@ def interval_table(loads, supports, length, w=0.0, *, w_span=None,
     one parabola, offset by the sampler's accumulated trapezoid error (the 18.957 / 18.956
     constants of the final design).
     """
+    _check("faithful", n_points)
     loc, f, w, x0, x1, length = _setup(loads, supports, length, w, w_span)
     x, shear, moment = _faithful(loc, f, w, x0, x1, length, n_points)
     xb = np.unique(np.concatenate(([0.0, length, x0, x1], loc)))
@@ -352,11 +356,12 @@ def interval_table(loads, supports, length, w=0.0, *, w_span=None,
     return tuple(rows)
 
 
-def elastic_deflection(loads, supports, length, w=0.0, ei=1.0, *, w_span=None) -> Deflection:
+def elastic_deflection(loads, supports, length, w, ei, *, w_span=None) -> Deflection:
     """Maximum |y| anywhere on the beam, overhang tips included (corrected.md item 5).
 
     E*I*y'' = M(x) with y(s1) = y(s2) = 0, integrated in closed form: y is a quartic per piece;
-    its extremes are at the breakpoints or where y' (a cubic) vanishes. ei: E*I [N*m^2].
+    its extremes are at the breakpoints or where y' (a cubic) vanishes. Arguments as for
+    :func:`solve_beam`; ei: E*I [N*m^2].
     """
     loc, f, w, x0, x1, length = _setup(loads, supports, length, w, w_span)
     if not ei > 0:
@@ -367,21 +372,23 @@ def elastic_deflection(loads, supports, length, w=0.0, ei=1.0, *, w_span=None) -
     theta = np.concatenate(([0.0], np.cumsum(m0 * h + shear0 * h**2 / 2 + slope * h**3 / 6)))
     y = np.concatenate(([0.0], np.cumsum(theta[:-1] * h + m0 * h**2 / 2 + shear0 * h**3 / 6
                                          + slope * h**4 / 24)))
-    i1, i2 = np.searchsorted(xb, supports)
+    i1, i2 = np.searchsorted(xb, (loc[0], loc[-1]))
     c1 = -(y[i2] - y[i1]) / (xb[i2] - xb[i1])  # rigid-body line through both supports
     c0 = -y[i1] - c1 * xb[i1]
-    best = (-1.0, 0.0, 0.0)
-    for k in range(h.size):
-        # EI*y' on the piece as a cubic in tau = t/h in [0, 1]; leading terms negligible
-        # there are dropped so that a tiny w cannot wreck the root finder
-        c = np.array([slope[k] / 6, shear0[k] / 2, m0[k], theta[k] + c1]) * h[k] ** _POWERS
+    # EI*y' on each piece as a cubic in tau = t/h in [0, 1]; leading terms negligible there
+    # are dropped so that a tiny w cannot wreck the root finder
+    cubic = np.column_stack((slope / 6, shear0 / 2, m0, theta[:-1] + c1)) * h[:, None] ** _POWERS
+    tau = np.zeros((h.size, 5))
+    tau[:, 1] = 1.0
+    for k, c in enumerate(cubic):
         big = np.flatnonzero(np.abs(c) > 1e-13 * np.abs(c).max())
-        tau = np.roots(c[big[0]:]) if big.size else np.zeros(0)
-        # every candidate lies on the curve, so real parts of near-double roots are safe
-        t = np.concatenate(([0.0, h[k]], h[k] * np.clip(tau.real, 0.0, 1.0)))
-        yk = (y[k] + (theta[k] + c1) * t + m0[k] * t**2 / 2 + shear0[k] * t**3 / 6
-              + slope[k] * t**4 / 24 + c1 * xb[k] + c0) / ei
-        j = int(np.argmax(np.abs(yk)))
-        if abs(yk[j]) > best[0]:
-            best = (abs(yk[j]), xb[k] + t[j], yk[j])
-    return Deflection(float(best[0]), float(best[1]), float(best[2]))
+        if big.size:
+            roots = np.roots(c[big[0]:]).real
+            tau[k, 2:2 + roots.size] = roots
+    # every candidate lies on the curve, so real parts of near-double roots are safe
+    t = h[:, None] * np.clip(tau, 0.0, 1.0)
+    col = (lambda v: v[:, None])  # noqa: E731
+    y_t = (col(y[:-1] + c1 * xb[:-1] + c0) + col(theta[:-1] + c1) * t + col(m0) * t**2 / 2
+           + col(shear0) * t**3 / 6 + col(slope) * t**4 / 24) / ei
+    k, j = np.unravel_index(np.argmax(np.abs(y_t)), y_t.shape)
+    return Deflection(float(abs(y_t[k, j])), float(xb[k] + t[k, j]), float(y_t[k, j]))

@@ -21,12 +21,12 @@ corrected one (they resist it); zero aligning stiffness removes them.
   :class:`CorrectedSkidpadResult`; :func:`understeer_gradient` in deg/g.
 
 Legacy log (Q12, Q13). Simulink's ode45 steps on every 0.01 s hit of the (unused) steering
-sources and logs every step, plus 6 start-up steps in the first 0.02 s. Here a numba
-Dormand-Prince (the ode45 tableau, rtol 1e-5, auto AbsTol) steps from logged sample to logged
-sample: at the design speeds every 0.01 s step passes the error test, so these are exactly
-ode45's steps. A step that fails it (e.g. below about 2 m/s, where the model gets stiff) is
-split into sub-steps that are not logged: the solution stays accurate but Simulink, which
-logs sub-steps, would shift the window there. The start-up samples sit at 0.01*5^-k s,
+sources and logs every step, plus 6 start-up steps in the first 0.02 s (calibrated, §11).
+Here a numba Dormand-Prince (the ode45 tableau, rtol 1e-5, auto AbsTol) steps from logged
+sample to logged sample. A step that fails the error test is split into sub-steps that are
+not logged (at the design speeds only the 0.01-0.02 s step; more at low speed, where the
+model gets stiff): the solution stays accurate, and only at low speed would Simulink's log,
+which includes such sub-steps, shift the window. The start-up samples sit at 0.01*5^-k s,
 k = 6..1 (ode45-like growth by 5x); their times do not matter: the averaging window starts at
 sample 50 (t = 0.43 s) and |v'| falls from its t = 0 spike, only their count shifts the window.
 The radius is the mean of the circumradius over samples 50..N-1 (1-based); lat_max is

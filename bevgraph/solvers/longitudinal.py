@@ -276,8 +276,8 @@ _NO_CYCLE = _readonly(np.array([0.0, 1.0]), np.zeros(2))
 
 
 def _params(vehicle: Vehicle, motor: MotorMap, time_step: float, *, grade: float = 0.0,
-            driver: bool = False, cycle: bool = False, v_ref: float = 0.0, anti_windup: bool = False,
-            instant_loads: bool = False, battery_stop: bool = True, v_stop: float = math.inf) -> np.ndarray:
+            driver: bool = False, cycle: bool = False, v_ref: float = 0.0, corrected: bool = False,
+            battery_stop: bool = True, v_stop: float = math.inf) -> np.ndarray:
     """Parameter vector of the kernel (index names in _longitudinal_kernels)."""
     if not (math.isfinite(time_step) and time_step > 0):
         raise SimulationError(f"time_step must be finite and > 0, got {time_step!r}")
@@ -303,13 +303,14 @@ def _params(vehicle: Vehicle, motor: MotorMap, time_step: float, *, grade: float
     p[_k.RATIO] = veh.drive_ratio
     p[_k.MOTOR_COUNT] = veh.motor_count
     p[_k.OMEGA_MAX] = motor.max_speed
+    p[_k.V_CUT] = cutoff_speed(veh, motor)
     p[_k.FRONT_ON] = float(veh.front_driven)
     p[_k.REAR_ON] = float(veh.rear_driven)
     p[_k.KP], p[_k.KI], p[_k.V_REF] = veh.kp, veh.ki, v_ref
     p[_k.V_MARK], p[_k.V_STOP] = KMH_100, v_stop
     p[_k.E_USEFUL] = veh.useful_fraction * veh.battery_energy
     p[_k.USE_DRIVER], p[_k.USE_CYCLE] = float(driver), float(cycle)
-    p[_k.ANTI_WINDUP], p[_k.INSTANT_LOADS] = float(anti_windup), float(instant_loads)
+    p[_k.CORRECTED] = float(corrected)
     p[_k.BATTERY_STOP] = float(battery_stop)
     return p
 
@@ -493,7 +494,7 @@ def accel_run(vehicle: Vehicle, motor: MotorMap, time_step: float = CORRECTED_TI
     above the top speed (then nothing is simulated: stop_reason "unreachable") or was not
     reached by stop_time [s] or before the battery was empty.
     """
-    p = _params(vehicle, motor, time_step, instant_loads=True, v_stop=KMH_100)
+    p = _params(vehicle, motor, time_step, corrected=True, v_stop=KMH_100)
     if top_speed(vehicle, motor).speed <= KMH_100:
         return AccelRun(Trace.from_log(np.empty((_k.N_LOG, 0))), "unreachable", accel_0_100=math.inf)
     out = _simulate(p, motor, None, _stop_step(stop_time, time_step), max_steps)
@@ -505,7 +506,7 @@ def range_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: f
               stop_time: float = 5e7, periodic: bool = True, max_steps: int = MAX_STEPS) -> RangeRun:
     """Distance at which the useful energy is used over repeated laps (C 10), interpolated
     between major steps; PI driver with anti-windup, instant weight transfer."""
-    p = _params(vehicle, motor, time_step, driver=True, cycle=True, anti_windup=True, instant_loads=True)
+    p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True)
     return _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate=True)
 
 
@@ -513,32 +514,19 @@ def slope_check(vehicle: Vehicle, motor: MotorMap, *, grade: float = 0.12, speed
                 continuous_fraction: float = 0.7) -> SlopeCheck:
     """Can the car hold speed [m/s] on grade (rise/run) in steady state (C 11)?
 
-    Required force = rolling + drag + m*g*sin(theta) (g per vehicle.grade_force_with_g).
-    Each driven axle gets the same drive force D and is clipped at mu*Fz (static loads on the
-    grade), so the traction limit is mu * sum(Fz of driven axles) and D is the smallest force
-    per axle that delivers min(required, limit). Required torque per motor = D*r/(eta*i*n_ax),
-    against continuous_fraction x peak torque at the motor speed.
+    Required force = rolling + drag + grade force (m*g*sin(theta) per
+    vehicle.grade_force_with_g), static normal loads on the grade. Each driven axle gets the
+    same drive force, clipped at mu*Fz, so the traction limit is mu * sum(Fz of driven axles);
+    the required torque per motor is the one whose clipped axle forces deliver the required
+    force (as much as traction allows), against continuous_fraction x peak torque.
     """
-    veh = vehicle
-    theta = math.atan(grade)
-    m, g = veh.mass, veh.g
-    fz_front = (m * g * math.cos(theta) * veh.cg_b - m * g * math.sin(theta) * veh.cg_height) / veh.wheelbase
-    fz_rear = (m * g * math.sin(theta) * veh.cg_height + m * g * math.cos(theta) * veh.cg_a) / veh.wheelbase
-    required = (veh.rolling_coefficient * (fz_front + fz_rear)
-                + veh.drag_coefficient * 0.5 * veh.frontal_area * veh.air_density * speed**2
-                + m * math.sin(theta) * (g if veh.grade_force_with_g else 1.0))
-    limits = sorted(veh.friction_coefficient * fz for fz, on in ((fz_front, veh.front_driven),
-                                                                   (fz_rear, veh.rear_driven)) if on)
-    traction = sum(limits)
-    # smallest D with sum(min(D, limit_i)) >= target: fill the axles in order of their limit
-    target, drive = min(required, traction), 0.0
-    for n_left, limit in zip(range(len(limits), 0, -1), limits):
-        drive = target / n_left
-        if drive <= limit:
-            break
-        target -= limit
-    torque = drive * veh.tyre_radius / (veh.driveline_efficiency * veh.drive_ratio * veh.motors_per_axle)
-    omega = speed / veh.tyre_radius * veh.drive_ratio
+    p = _params(vehicle, motor, 1.0, grade=grade)
+    fz_front, fz_rear = _k.normal_loads(p, 0.0)
+    required = p[_k.ROLL] * (fz_front + fz_rear) + p[_k.DRAG] * speed**2 + p[_k.GRADE_FORCE]
+    mu, front, rear = p[_k.MU], vehicle.front_driven, vehicle.rear_driven
+    traction = mu * (fz_front * front + fz_rear * rear)
+    torque = _k.drive_for_force(required, mu * fz_front, mu * fz_rear, front, rear) / p[_k.DRIVE_GAIN]
+    omega = speed / vehicle.tyre_radius * vehicle.drive_ratio
     limit = continuous_fraction * _k.peak_torque(motor.peak_speed, motor.peak_torque, omega, motor.max_speed)
     return SlopeCheck(required_force=required, traction_limit=traction, traction_margin=traction - required,
                       required_torque=torque, torque_limit=limit, torque_margin=limit - torque)
@@ -549,7 +537,7 @@ def continuous_torque_check(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle
                             continuous_fraction: float = 0.7) -> TorqueCheck:
     """RMS motor torque over one lap from rest (corrected driver, no battery stop) against
     continuous_fraction x peak torque at the lap's RMS motor speed (C 12)."""
-    p = _params(vehicle, motor, time_step, driver=True, cycle=True, anti_windup=True, instant_loads=True,
+    p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True,
                 battery_stop=False)
     out = _simulate(p, motor, cycle, _stop_step(cycle.period, time_step), MAX_STEPS)
     tr = out.trace

@@ -1,0 +1,126 @@
+"""The CLI verbs and their errors, through click's test runner."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from bevgraph.cli import main
+
+FINAL = "models/aue881_final.toml"
+
+
+def run(*args):
+    """Run the console entry point as a user would (one-line errors, exit codes)."""
+    try:
+        main(list(args))
+    except SystemExit as exc:
+        return exc.code
+    return 0
+
+
+@pytest.fixture
+def cli(capsys):
+    def invoke(*args):
+        code = run(*args)
+        out = capsys.readouterr()
+        return code, out.out, out.err
+    return invoke
+
+
+def test_eval_json_contract(cli):
+    code, out, err = cli("eval", "mass", "slope_ok", "accel_0_100", "--model", FINAL, "--profile", "legacy", "--format", "json")
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["model"] == "aue881_final" and doc["profile"] == "legacy"
+    assert doc["values"]["mass"] == {"value": pytest.approx(1539.8837, rel=1e-6), "unit": "kg"}
+    assert doc["values"]["slope_ok"]["value"] is True
+    assert doc["values"]["accel_0_100"]["value"] == pytest.approx(6.15, abs=1e-9)
+
+
+def test_eval_json_non_finite_is_null_with_reason(cli):
+    code, out, err = cli("eval", "accel_0_100", "--set", "motor=B", "--set", "drive_ratio=20",
+                         "--format", "json")
+    assert code == 0, err
+    entry = json.loads(out)["values"]["accel_0_100"]
+    assert entry["value"] is None and "never" in entry["reason"]
+
+
+def test_eval_default_is_corrected_final_design_and_says_it_fails(cli):
+    code, out, err = cli("eval")
+    assert code == 0, err
+    assert out.startswith("aue881_final [corrected]")
+    assert "FAILS 2 of 7 requirement checks: rail_stress_ok, cg_ok" in out
+
+
+def test_set_with_units_and_aliases(cli):
+    _, a, _ = cli("eval", "battery_mass", "--set", "battery_capacity=40000 Wh", "--format", "csv")
+    _, b, _ = cli("eval", "battery_mass", "--set", "battery_capacity=40kWh", "--format", "csv")
+    assert a == b and "battery_mass,160.0,kg" in a
+    _, c, _ = cli("eval", "body_mass", "--set", "L108=4000mm", "--format", "csv")
+    assert "body_mass,284.0" in c
+
+
+@pytest.mark.parametrize("args, message", [
+    (("eval", "proffit"), "unknown node 'proffit' (did you mean 'profit'?)"),
+    (("eval", "--set", "battery_capacity=40kg"), "battery_capacity: '40kg' is in kg, which is not convertible to kWh"),
+    (("eval", "--set", "battery_capacity=nan"), "NaN"),
+    (("eval", "--set", "battery_capacity=-3kWh"), "out of range"),
+    (("eval", "--set", "battery_capacity"), "--set needs NAME=VALUE"),
+    (("eval", "--set", "configuration=RWD3"), "not one of FWD1, FWD2, RWD1, RWD2, AWD2, AWD4"),
+    (("eval", "--set", "motor=D"), "unknown motor 'D'"),
+    (("eval", "--profile", "legcy"), "unknown profile 'legcy' (did you mean 'legacy'?)"),
+    (("eval", "--model", "no/such.toml"), "model file not found"),
+    (("explain", "nope"), "unknown node 'nope'"),
+    (("eval", "--set", "rail_thickness=50mm"), "leaves no hollow"),
+])
+def test_errors_are_one_line_and_non_zero(cli, args, message):
+    code, out, err = cli(*args)
+    assert code != 0
+    assert message in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_bad_model_file(cli, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[design]\nbattery_capacty = '40 kWh'\n")
+    code, _, err = cli("eval", "--model", str(bad))
+    assert code == 2 and "unknown node 'battery_capacty' (did you mean 'battery_capacity'?)" in err
+    bad.write_text("[design\n")
+    code, _, err = cli("check", "--model", str(bad))
+    assert code == 2 and "not valid TOML" in err
+
+
+def test_explain_profit_shows_the_chain(cli):
+    code, out, err = cli("explain", "profit", "--model", FINAL, "--profile", "legacy")
+    assert code == 0, err
+    for piece in ("profit = 1.934149e+09 $  [computed] Π = (p − cost) · D", "cost = 44,418.59 $",
+                  "battery_capacity = 40 kWh  [aue881_final.toml]", "rail_thickness = 1 mm  [aue881_final.toml]",
+                  "motor = A  [aue881_final.toml]", "rear_axle_motors_char_compare [legacy]", "(shown above)",
+                  "electronics_cost = 3,000 $  [default]"):
+        assert piece in out, piece
+
+
+def test_order_lists_mass_before_frame_rail_before_cg_before_cost(cli):
+    code, out, err = cli("order", "--profile", "legacy")
+    assert code == 0, err
+    stage_of = {}
+    for line in out.splitlines():
+        stage, _, names = line.partition(": ")
+        for n in names.split(", "):
+            stage_of[n] = int(stage.split()[1])
+    assert stage_of["mass"] < stage_of["rail_stress"] < stage_of["cg_ratio"] or stage_of["sprung_mass"] < stage_of["rail_deflection"]
+    assert stage_of["frame_mass"] < stage_of["rail_beam"] < stage_of["rail_stress"]
+    assert stage_of["rail_loads"] < stage_of["cg_a"] < stage_of["kus"]
+    assert stage_of["frame_mass"] < stage_of["cost"] < stage_of["profit"]
+
+
+def test_nodes_graph_and_check(cli):
+    code, out, _ = cli("nodes", "--format", "markdown")
+    assert code == 0 and "| profit | $ | computed |" in out and "vehicle_length (L108)" in out
+    code, out, _ = cli("graph", "cost", "--format", "mermaid")
+    assert code == 0 and out.startswith("flowchart LR") and "-->" in out and "profit" not in out
+    code, out, _ = cli("graph", "rail_stress", "--format", "dot")
+    assert code == 0 and '"rail_beam" -> "rail_max_moment";' in out
+    code, out, _ = cli("check", "--model", "models/aue881_sweep.toml")
+    assert code == 0 and out.startswith("ok: aue881_sweep [legacy]")
