@@ -160,6 +160,16 @@ def test_interval_table_reproduces_report():
         assert abs(row.moment_coef[3]) < 1e-4
 
 
+def test_interval_table_short_intervals():
+    # 1 mm apart (< dx): no sample inside; 2 dx long: too few samples for a cubic
+    table = beam.interval_table([(-100.0, 1.0), (-100.0, 1.001), (-50.0, 1.001 + 0.008)],
+                                (0.5, 3.5), 4.0, -50.0)
+    empty = next(r for r in table if r.x_start == 1.0)
+    assert np.all(np.isnan(empty.shear_coef)) and np.all(np.isnan(empty.moment_coef))
+    short = next(r for r in table if r.x_start == 1.001)
+    assert short.moment_coef[3] == 0 and np.all(np.isfinite(short.moment_coef))
+
+
 def test_table_artefact_is_the_sampler(exact):
     # the exact beam gives 19.228 on both sides of the zero loads at 0.4
     for a, b in ((0.28, 0.4), (0.4, 0.622)):
@@ -229,7 +239,7 @@ def dense_check(loads, supports, length, w, span, res):
 def test_exact_properties(case):
     res = check_equilibrium_and_ends(*case)
     dense_check(*case, res)
-    # the diagram agrees with the independent closed form away from the jumps
+    # every diagram point agrees with the independent closed form
     loads, supports, length, w, span = case
     moment = macaulay_moment(loads, supports, length, w, *span, res.x)
     np.testing.assert_allclose(res.moment, moment, rtol=0,
@@ -368,6 +378,7 @@ def test_deflection_textbook_cases():
     dict(loads=[(-1.0, 4.0)]),
     dict(w_span=(1.0, 0.5)),
     dict(length=0.0, supports=(0.0, 0.0)),
+    dict(method="faithful", n_points=0),
 ])
 def test_rejects_bad_input(kwargs):
     args = dict(loads=LOADS, supports=SUPPORTS, length=L, w=W_FRAME, method="exact")

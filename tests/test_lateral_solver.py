@@ -226,7 +226,8 @@ def test_corrected_final_design():
     res = corrected_skidpad(CORRECTED, 6.0)
     v = math.sqrt(0.8 * G * 50.0)
     assert res.ok and res.reason == ""
-    assert res.check_speed == pytest.approx(v) and res.kus_deg_per_g == pytest.approx(1.512, abs=5e-4)
+    assert res.check_speed == pytest.approx(v)
+    assert res.kus_deg_per_g == pytest.approx(1.512, abs=5e-4)
     # the solved steer reproduces the 50 m circle at fixed steer (the two Newton modes agree)
     st = steady_state(CORRECTED, v, res.steer_deg)
     assert st.radius == pytest.approx(50.0, rel=1e-10) and st.stable
@@ -263,3 +264,23 @@ def test_corrected_failures():
     assert not slippery.ok and "axle" in slippery.reason
     assert min(slippery.front_margin, slippery.rear_margin) < 0
     assert slippery.lateral_accel_margin < 0
+
+
+def test_jacobian_matches_finite_differences():
+    p = CORRECTED.params()
+    x0 = np.array([0.3, 0.5, 0.1])  # v [m/s], r [rad/s], delta [rad]
+    analytic = np.array(lateral._rates_jacobian(p, 31.0, *x0)[2:]).reshape(2, 3)
+    h = 1e-6
+    numeric = np.column_stack([
+        (np.array(lateral._rates(p, 31.0, *(x0 + h * e))[:2])
+         - np.array(lateral._rates(p, 31.0, *(x0 - h * e))[:2])) / (2 * h)
+        for e in np.eye(3)])
+    assert np.allclose(analytic, numeric, rtol=1e-7, atol=0)
+
+
+def test_too_stiff_run_is_bounded():
+    tr = simulate(FINAL, 1e-3, 6.0, 10.0)
+    assert tr.stopped and tr.t[-1] < 10.0
+    assert "too stiff" in legacy_skidpad(FINAL, 6.0, 1e-3).reason
+    with pytest.raises(ValueError):
+        simulate(FINAL, 0.0, 6.0, 10.0)

@@ -375,9 +375,12 @@ def elastic_deflection(loads, supports, length, w, ei, *, w_span=None) -> Deflec
     i1, i2 = np.searchsorted(xb, (loc[0], loc[-1]))
     c1 = -(y[i2] - y[i1]) / (xb[i2] - xb[i1])  # rigid-body line through both supports
     c0 = -y[i1] - c1 * xb[i1]
-    # EI*y' on each piece as a cubic in tau = t/h in [0, 1]; leading terms negligible there
-    # are dropped so that a tiny w cannot wreck the root finder
-    cubic = np.column_stack((slope / 6, shear0 / 2, m0, theta[:-1] + c1)) * h[:, None] ** _POWERS
+    # per piece (columns): y, y' with the support line added; then t offsets in the piece
+    y0, dy0, m, s, q = (v[:, None] for v in (y[:-1] + c1 * xb[:-1] + c0, theta[:-1] + c1,
+                                             m0, shear0, slope))
+    # EI*y' as a cubic in tau = t/h in [0, 1]; leading terms negligible there are dropped
+    # so that a tiny w cannot wreck the root finder
+    cubic = np.hstack((q / 6, s / 2, m, dy0)) * h[:, None] ** _POWERS
     tau = np.zeros((h.size, 5))
     tau[:, 1] = 1.0
     for k, c in enumerate(cubic):
@@ -387,8 +390,6 @@ def elastic_deflection(loads, supports, length, w, ei, *, w_span=None) -> Deflec
             tau[k, 2:2 + roots.size] = roots
     # every candidate lies on the curve, so real parts of near-double roots are safe
     t = h[:, None] * np.clip(tau, 0.0, 1.0)
-    col = (lambda v: v[:, None])  # noqa: E731
-    y_t = (col(y[:-1] + c1 * xb[:-1] + c0) + col(theta[:-1] + c1) * t + col(m0) * t**2 / 2
-           + col(shear0) * t**3 / 6 + col(slope) * t**4 / 24) / ei
+    y_t = (y0 + dy0 * t + m * t**2 / 2 + s * t**3 / 6 + q * t**4 / 24) / ei
     k, j = np.unravel_index(np.argmax(np.abs(y_t)), y_t.shape)
     return Deflection(float(abs(y_t[k, j])), float(xb[k] + t[k, j]), float(y_t[k, j]))

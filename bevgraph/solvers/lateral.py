@@ -61,12 +61,12 @@ STARTUP_SAMPLES = 6  # ode45 start-up steps in the first 0.02 s (calibrated, §1
 WINDOW_FIRST = 50  # first sample (1-based) of the radius mean (Q12)
 MAX_YAW_RATE = 20.0  # rad/s, the model's stop condition
 RTOL, ABS_TOL_START = 1e-5, 1e-8  # ode45 RelTol; auto AbsTol = max(1e-8, RelTol max|x| so far)
-MAX_SUBSTEPS = 100_000  # per logged interval: bounds a run that ode45 could not step
+MAX_STEPS_PER_SAMPLE = 20  # integrator steps per logged sample a run may use (bounds stiff runs)
 STEADY_TOL = 1e-12  # fast method: |v - v_ss| + L |r - r_ss| <= STEADY_TOL * V counts as steady
 METHODS = ("fast", "faithful")
 
 # run status codes of _run
-_DONE, _STEADY, _YAW_STOP, _NON_FINITE = range(4)
+_DONE, _STEADY, _YAW_STOP, _NON_FINITE, _NO_STEP = range(5)
 
 # Dormand-Prince 5(4) tableau (ode45); the last row is the 5th-order solution (FSAL)
 _DP = np.array([
@@ -150,7 +150,7 @@ class Trajectory:
     """Legacy time log of one constant-steer run (one row per logged ode45 step, §11).
 
     t [s], v [m/s], r [rad/s], x, y [m] (CG position), psi [rad], lateral_accel [m/s^2]: v'
-    (Q9). stopped: the run ended early at r > 20 rad/s or on non-finite states.
+    (Q9). stopped: the run ended early (r > 20 rad/s, non-finite or too stiff).
     """
 
     t: np.ndarray
@@ -161,6 +161,10 @@ class Trajectory:
     psi: np.ndarray
     lateral_accel: np.ndarray
     stopped: bool
+
+    def __post_init__(self):
+        for col in (self.t, self.v, self.r, self.x, self.y, self.psi, self.lateral_accel):
+            col.setflags(write=False)
 
 
 @dataclass(frozen=True)
@@ -368,10 +372,14 @@ def _run(p, speed, delta, startup, n_grid, v_ref, r_ref, radius_ref, tol, rec):
     x1 = y1 = x2 = y2 = 0.0  # positions of samples idx-2 and idx-1
     t_now = 0.0
     h_try = startup[0] if startup.size else LOG_DT
+    budget = MAX_STEPS_PER_SAMPLE * n
     dev = 0.0
     for idx in range(1, n):
         t = startup[idx - 1] if idx <= startup.size else (idx - startup.size) * LOG_DT
-        for _ in range(MAX_SUBSTEPS):
+        while True:
+            budget -= 1
+            if budget < 0:
+                return _NO_STEP, dev, lat_max, idx
             last = h_try >= t - t_now
             h = t - t_now if last else h_try
             err = _dp_step(p, speed, delta, y, k, yt, h, scale)
@@ -390,8 +398,6 @@ def _run(p, speed, delta, startup, n_grid, v_ref, r_ref, radius_ref, tol, rec):
                 t_now = t if last else t_now + h
                 if last:
                     break
-        else:
-            return _NON_FINITE, dev, lat_max, idx
         lat_max = max(lat_max, abs(k[0, 0]))
         if idx >= WINDOW_FIRST:  # sample idx-1 (0-based) now has both neighbours
             dev += _circumradius(x2, y2, x1, y1, y[2], y[3]) - radius_ref
@@ -409,7 +415,13 @@ def _run(p, speed, delta, startup, n_grid, v_ref, r_ref, radius_ref, tol, rec):
 
 # ---------------------------------------------------------------------------- steady states
 
+def _check_speed(speed: float) -> None:
+    if not (math.isfinite(speed) and speed > 0.0):
+        raise ValueError(f"forward speed must be positive and finite: {speed}")
+
+
 def _steady(model: BicycleModel, speed: float, delta: float, radius: float) -> SteadyState:
+    _check_speed(speed)
     p = model.params()
     ok, v, r, delta = _newton(p, speed, delta, radius)
     if not ok:
@@ -466,6 +478,7 @@ def _grid_steps(duration: float) -> int:
 def simulate(model: BicycleModel, speed: float, steer_deg: float, duration: float, *,
              startup_samples: int = STARTUP_SAMPLES) -> Trajectory:
     """Legacy constant-steer run from rest states (v = r = X = Y = psi = 0) with its log."""
+    _check_speed(speed)
     startup = _startup_times(startup_samples)
     n_grid = _grid_steps(duration)
     rec = np.empty((1 + startup.size + n_grid, 7))
@@ -496,6 +509,9 @@ def _mean_radius(p, speed, delta, startup, n_grid, fast):
             math.nan, lat_max
     if status == _NON_FINITE:
         return f"run at V = {speed} m/s became non-finite", math.nan, lat_max
+    if status == _NO_STEP:
+        return (f"run at V = {speed} m/s needs over {MAX_STEPS_PER_SAMPLE} integrator steps per "
+                "logged sample (too stiff)"), math.nan, lat_max
     n_window = startup.size + n_grid - WINDOW_FIRST + 1  # samples 50..N-1, N = 1+startup+grid
     return "", radius_ref + dev / n_window, lat_max
 
@@ -516,6 +532,9 @@ def legacy_skidpad(model: BicycleModel, steer_deg: float, start_speed: float, *,
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}: {method!r}")
+    _check_speed(start_speed)
+    if not speed_step > 0.0:
+        raise ValueError(f"speed_step must be positive: {speed_step}")
     p, delta, fast = model.params(), math.radians(steer_deg), method == "fast"
     startup = _startup_times(startup_samples)
     search_grid, final_grid = _grid_steps(search_time), _grid_steps(final_time)
