@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -269,13 +270,29 @@ def read_mat_cycle(path: Path, name: str) -> DriveCycle:
     return DriveCycle(name=name, time=d["t_cyc"].ravel(), speed=d["v_cyc"].ravel() / 3.6)
 
 
+@lru_cache(maxsize=64)
+def _cached(reader, path: Path, name: str | None, mtime_ns: int):
+    return reader(path, name=name)
+
+
+def load_table(reader, path: str | Path, name: str | None = None):
+    """``reader(path, name)`` once per file version: tables are immutable, sweeps reuse them."""
+    path = Path(path)
+    try:
+        mtime = path.stat().st_mtime_ns
+    except OSError as exc:
+        raise DataError(f"cannot read {path}: {exc.strerror}") from None
+    return _cached(reader, path, name, mtime)
+
+
 def builtin_motor(name: str) -> MotorMap:
-    return read_motor(DATA_DIR / "motors" / f"{name}.txt", name=name)
+    return load_table(read_motor, DATA_DIR / "motors" / f"{name}.txt", name)
 
 
 def builtin_cycle(name: str) -> DriveCycle:
-    return read_cycle(DATA_DIR / "cycles" / f"{name}.txt", name=name)
+    return load_table(read_cycle, DATA_DIR / "cycles" / f"{name}.txt", name)
 
 
-def builtin_names(kind: str) -> list[str]:
-    return sorted(p.stem for p in (DATA_DIR / kind).glob("*.txt"))
+@lru_cache(maxsize=None)
+def builtin_names(kind: str) -> tuple[str, ...]:
+    return tuple(sorted(p.stem for p in (DATA_DIR / kind).glob("*.txt")))

@@ -210,30 +210,40 @@ class Session:
         return self._origin[canonical]
 
     def _value(self, name: str) -> Any:
+        memo = self._memo
         try:
-            return self._memo[name]
+            return memo[name]
         except KeyError:
             pass
-        node = self.graph.nodes[name]
-        seconds = 0.0
-        if name in self._given:
-            value, origin = self._given[name]
-        elif node.is_input:
-            if node.default is None:
-                raise InputError(f"input {name!r} has no value: set it in the model file or with --set {name}=...")
-            value, origin = node.default, "default"
-        else:
-            args = []
-            for dep, factor in self.graph.plan[name]:
-                x = self._value(dep)
-                args.append(x if factor is None or factor == 1.0 else x * factor)
-            started = time.perf_counter()
-            value, origin = self._compute(node, args)
-            seconds = time.perf_counter() - started  # this node's own time, dependencies excluded
-        self._memo[name] = value
-        self._origin[name] = origin
-        self._seconds[name] = seconds
-        return value
+        stack = [name]  # depth-first, without recursion: graphs may be thousands of nodes deep
+        while stack:
+            n = stack[-1]
+            if n in memo:
+                stack.pop()
+                continue
+            node = self.graph.nodes[n]
+            seconds = 0.0
+            if n in self._given:
+                value, origin = self._given[n]
+            elif node.is_input:
+                if node.default is None:
+                    raise InputError(f"input {n!r} has no value: set it in the model file or with --set {n}=...")
+                value, origin = node.default, "default"
+            else:
+                plan = self.graph.plan[n]
+                missing = [d for d, _ in plan if d not in memo]
+                if missing:
+                    stack.extend(missing)
+                    continue
+                args = [memo[d] if f is None or f == 1.0 else memo[d] * f for d, f in plan]
+                started = time.perf_counter()
+                value, origin = self._compute(node, args)
+                seconds = time.perf_counter() - started  # this node's own time, dependencies excluded
+            memo[n] = value
+            self._origin[n] = origin
+            self._seconds[n] = seconds
+            stack.pop()
+        return memo[name]
 
     def _compute(self, node: Node, args: list[Any]) -> tuple[Any, str]:
         key = None

@@ -142,7 +142,7 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del):
         acc = min(max(u, 0.0), 1.0)
         brk = max(min(u, 0.0), -1.0)  # the brake pedal is negative (L §4.1)
         di = e
-        if False and (u >= 1.0 or u <= -1.0):
+        if corrected and (u >= 1.0 or u <= -1.0):
             di = 0.0  # C 10: no integration while the pedal command is saturated
     omega = p[OMEGA_MAX] if at_limit else v / p[WHEEL_RADIUS] * p[RATIO]
     torque = acc * peak_torque(peak_w, peak_t, omega, p[OMEGA_MAX])

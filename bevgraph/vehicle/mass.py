@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..data import DriveCycle, MotorMap, builtin_cycle, builtin_motor, read_cycle, read_motor
+from ..data import DriveCycle, MotorMap, builtin_cycle, builtin_motor, load_table, read_cycle, read_motor
 from ..errors import InputError
 from ..node import node
 
@@ -17,13 +17,13 @@ AXLE_MOTORS = {"FWD1": (1, 0), "FWD2": (2, 0), "RWD1": (0, 1), "RWD2": (0, 2), "
 @node(None, eq="built-in map A/B/C or a user's file")
 def motor_map(motor):
     """Peak-torque curve, efficiency map and catalogue data of the motor + inverter."""
-    return read_motor(motor) if Path(motor).is_absolute() else builtin_motor(motor)
+    return load_table(read_motor, motor) if Path(motor).is_absolute() else builtin_motor(motor)
 
 
 @node(None, eq="built-in cycle or a user's file")
 def cycle(drive_cycle) -> DriveCycle:
     """The drive cycle of the range run (speed trace, repeated)."""
-    return read_cycle(drive_cycle) if Path(drive_cycle).is_absolute() else builtin_cycle(drive_cycle)
+    return load_table(read_cycle, drive_cycle) if Path(drive_cycle).is_absolute() else builtin_cycle(drive_cycle)
 
 
 def _spec(motor_map: MotorMap, key: str) -> float:

@@ -1,0 +1,33 @@
+"""Static evaluation time per design (mass, rail, CG, cost, suspension, kus), both profiles.
+
+Run: python benchmarks/static.py   (target: <= 1 ms per design, warm)
+"""
+from __future__ import annotations
+
+import itertools
+import time
+
+import bevgraph
+
+STATIC = ("mass", "cost", "rail_stress", "rail_deflection", "cg_ratio", "cg_height", "kus",
+          "spring_rate_front", "spring_rate_rear", "damping_front", "damping_rear",
+          "rail_stress_ok", "rail_deflection_ok", "cg_ok")
+
+
+def main() -> None:
+    for profile in ("legacy", "corrected"):
+        m = bevgraph.load("models/aue881_sweep.toml", profile=profile, cache=False)
+        designs = list(itertools.product(("FWD1", "RWD2", "AWD4"), "ABC", range(30, 130, 10)))
+        for n in STATIC:
+            m.value(n)
+        start = time.perf_counter()
+        for config, motor, kwh in designs:
+            m.set(configuration=config, motor=motor, battery_capacity=float(kwh))
+            for n in STATIC:
+                m.value(n)
+        per = (time.perf_counter() - start) / len(designs)
+        print(f"{profile:9s}: {per * 1e3:.3f} ms per design (static nodes, warm, {len(designs)} designs)")
+
+
+if __name__ == "__main__":
+    main()
