@@ -36,6 +36,7 @@ SEGMENT_END, BATTERY_EMPTY, STOP_TIME, SPEED_REACHED, NON_FINITE = range(5)
 # ode3 tableau, written as Simulink's rt_ODE3 applies it (h * B[i][j])
 _B10, _B21, _B30, _B31, _B32 = 1.0 / 2.0, 3.0 / 4.0, 2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0
 _LOAD_ITERATIONS = 60  # fixed-point iterations for the instant load transfer (contraction <= 0.3)
+_EVENT_ITERATIONS = 60  # regula falsi iterations locating the arrival at the cut-off speed
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -122,16 +123,17 @@ def drive_for_force(target, limit_front, limit_rear, front_on, rear_on):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del):
+def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
     Returns v, a, dv/dt, dI/dt, P, omega, T, eta. a_del is the Unit Delay output (legacy) or
-    the starting guess of the instant load transfer (corrected).
+    the starting guess of the instant load transfer (corrected). governed: the corrected
+    cut-off limit may act (False while locating the arrival at v_cut).
     """
     peak_w, peak_t, map_w, map_t, table = motor
     corrected = p[CORRECTED] != 0.0
     v = v_state if v_state > 0.0 else 0.0  # limited integrator: a state <= 0 reads as 0
-    at_limit = corrected and v_state >= p[V_CUT]
+    at_limit = corrected and governed and v_state >= p[V_CUT]
     if at_limit:
         v = p[V_CUT]
     if p[USE_DRIVER] == 0.0:
@@ -175,6 +177,63 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del):
     return v, a, dv, di, power, omega, torque, eta
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _derivatives(p, motor, cyc_t, cyc_v, t, y, a_del, governed, f):
+    """f = d(v, I, x, E)/dt at (t, y); returns the outputs v, a, omega, T, eta."""
+    v, a, f[0], f[1], f[3], omega, torque, eta = evaluate(p, motor, cyc_t, cyc_v, t, y[0], y[1], a_del, governed)
+    f[2] = v
+    return v, a, omega, torque, eta
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _ode3(p, motor, cyc_t, cyc_v, t, y, f0, dt, a_del, governed, w, y_out):
+    """One Bogacki-Shampine step of size dt from (t, y) with f0 = f(t, y); w: scratch (3, 4)."""
+    f1, f2, yst = w[0], w[1], w[2]
+    hb = dt * _B10
+    for n in range(4):
+        yst[n] = y[n] + f0[n] * hb
+    _derivatives(p, motor, cyc_t, cyc_v, t + dt * _B10, yst, a_del, governed, f1)
+    hb = dt * _B21
+    for n in range(4):
+        yst[n] = y[n] + f1[n] * hb
+    _derivatives(p, motor, cyc_t, cyc_v, t + dt * _B21, yst, a_del, governed, f2)
+    hb0, hb1, hb2 = dt * _B30, dt * _B31, dt * _B32
+    for n in range(4):
+        y_out[n] = y[n] + (f0[n] * hb0 + f1[n] * hb1 + f2[n] * hb2)
+
+
+@njit(cache=True, error_model="numpy")
+def _arrive(p, motor, cyc_t, cyc_v, t, y, f0, h, a_del, w, y_out, v_end):
+    """Corrected step from (t, y) below v_cut whose free step ends at v_end >= v_cut.
+
+    Locates the arrival at v_cut (Illinois regula falsi on the sub-step length) and finishes
+    the step held at the limit, so the switch costs no O(h) error (C 9).
+    """
+    v_cut = p[V_CUT]
+    y_evt = w[3]
+    lo, g_lo, hi, g_hi, tau, side = 0.0, y[0] - v_cut, h, v_end - v_cut, h, 0
+    for _ in range(_EVENT_ITERATIONS):
+        tau = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
+        _ode3(p, motor, cyc_t, cyc_v, t, y, f0, tau, a_del, False, w, y_evt)
+        g = y_evt[0] - v_cut
+        if abs(g) <= 1e-13 * v_cut or hi - lo <= 1e-13 * h:
+            break
+        if g < 0.0:
+            lo, g_lo = tau, g
+            if side == -1:
+                g_hi *= 0.5
+            side = -1
+        else:
+            hi, g_hi = tau, g
+            if side == 1:
+                g_lo *= 0.5
+            side = 1
+    y_evt[0] = v_cut
+    f_evt = w[4]
+    _derivatives(p, motor, cyc_t, cyc_v, t + tau, y_evt, a_del, True, f_evt)
+    _ode3(p, motor, cyc_t, cyc_v, t + tau, y_evt, f_evt, h - tau, a_del, True, w, y_out)
+
+
 @njit(cache=True, error_model="numpy")
 def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
     """Run major steps k_first .. k_first+n_steps-1 (L §2 order), logging each into log[:, j].
@@ -183,22 +242,21 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
     Returns (steps logged, code): SEGMENT_END, or why the run ended at the last logged step.
     """
     h = p[H]
+    corrected = p[CORRECTED] != 0.0
     y = np.empty(4)
     f0 = np.empty(4)
-    f1 = np.empty(4)
-    f2 = np.empty(4)
-    yst = np.empty(4)
+    y_new = np.empty(4)
+    w = np.empty((5, 4))
     for j in range(n_steps):
         k = k_first + j
         t = k * h
         if s[V] <= 0.0:
             s[V] = 0.0  # limited integrator: reset the state at the major step
-        elif p[CORRECTED] != 0.0 and s[V] > p[V_CUT]:
+        elif corrected and s[V] > p[V_CUT]:
             s[V] = p[V_CUT]
         y[0], y[1], y[2], y[3] = s[V], s[I], s[X], s[E]
         a_del = s[A_DEL]
-        v, a, f0[0], f0[1], f0[3], omega, torque, eta = evaluate(p, motor, cyc_t, cyc_v, t, y[0], y[1], a_del)
-        f0[2] = v
+        v, a, omega, torque, eta = _derivatives(p, motor, cyc_t, cyc_v, t, y, a_del, True, f0)
         log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v, a
         log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega, torque, eta
         log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j] = f0[3], y[3], y[2]
@@ -226,19 +284,10 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
             s[A_DEL] = a
             return j + 1, code
         # ode3 to t_{k+1}; the Unit Delay keeps a_{k-1} through the minor stages (L §2)
-        hb = h * _B10
-        for n in range(4):
-            yst[n] = y[n] + f0[n] * hb
-        v1, _, f1[0], f1[1], f1[3], _, _, _ = evaluate(p, motor, cyc_t, cyc_v, t + h * _B10, yst[0], yst[1], a_del)
-        f1[2] = v1
-        hb = h * _B21
-        for n in range(4):
-            yst[n] = y[n] + f1[n] * hb
-        v2, _, f2[0], f2[1], f2[3], _, _, _ = evaluate(p, motor, cyc_t, cyc_v, t + h * _B21, yst[0], yst[1], a_del)
-        f2[2] = v2
-        hb0, hb1, hb2 = h * _B30, h * _B31, h * _B32
-        for n in range(4):
-            y[n] = y[n] + (f0[n] * hb0 + f1[n] * hb1 + f2[n] * hb2)
-        s[V], s[I], s[X], s[E] = y[0], y[1], y[2], y[3]
+        below_limit = corrected and y[0] < p[V_CUT]
+        _ode3(p, motor, cyc_t, cyc_v, t, y, f0, h, a_del, not below_limit, w, y_new)
+        if below_limit and y_new[0] >= p[V_CUT]:
+            _arrive(p, motor, cyc_t, cyc_v, t, y, f0, h, a_del, w, y_new, y_new[0])
+        s[V], s[I], s[X], s[E] = y_new[0], y_new[1], y_new[2], y_new[3]
         s[A_DEL] = a
     return n_steps, SEGMENT_END

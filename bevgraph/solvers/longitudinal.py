@@ -470,7 +470,7 @@ def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
     cyc_t, cyc_v = _NO_CYCLE
 
     def surplus(v: float) -> float:  # full-throttle acceleration [m/s^2], v > 0
-        return _k.evaluate(p, motor_arrays, cyc_t, cyc_v, 0.0, v, 0.0, 0.0)[1]
+        return _k.evaluate(p, motor_arrays, cyc_t, cyc_v, 0.0, v, 0.0, 0.0, False)[1]
 
     v_cut = cutoff_speed(vehicle, motor)
     speeds = np.append(motor.peak_speed[motor.peak_speed < motor.max_speed] * vehicle.tyre_radius
