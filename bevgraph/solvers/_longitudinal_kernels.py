@@ -122,7 +122,7 @@ def drive_for_force(target, limit_front, limit_rear, front_on, rear_on):
     return min(target, limit_front if front_on else limit_rear)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
@@ -177,7 +177,7 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     return v, a, dv, di, power, omega, torque, eta
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _derivatives(p, motor, cyc_t, cyc_v, t, y, a_del, governed, f):
     """f = d(v, I, x, E)/dt at (t, y); returns the outputs v, a, omega, T, eta."""
     v, a, f[0], f[1], f[3], omega, torque, eta = evaluate(p, motor, cyc_t, cyc_v, t, y[0], y[1], a_del, governed)
@@ -185,7 +185,7 @@ def _derivatives(p, motor, cyc_t, cyc_v, t, y, a_del, governed, f):
     return v, a, omega, torque, eta
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _ode3(p, motor, cyc_t, cyc_v, t, y, f0, dt, a_del, governed, w, y_out):
     """One Bogacki-Shampine step of size dt from (t, y) with f0 = f(t, y); w: scratch (3, 4)."""
     f1, f2, yst = w[0], w[1], w[2]
