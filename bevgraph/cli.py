@@ -88,17 +88,24 @@ def explain(node, model, profile, sets, no_cache, depth):
 @click.option("--model", type=click.Path(dir_okay=False))
 @click.option("--profile")
 @click.option("--inputs", "with_inputs", is_flag=True, help="List the inputs too.")
-def order(nodes, model, profile, with_inputs):
-    """The computational order, in stages (every node needs only earlier stages)."""
+@click.option("--generations", is_flag=True, help="Topological generations (each node as early as possible) instead.")
+def order(nodes, model, profile, with_inputs, generations):
+    """The computational order of NODES' ancestry (default: all), in stages.
+
+    Each stage needs only earlier stages. By default a stage is one subsystem's models
+    (mass, frame rail, CG, cost ...) in the order they must run.
+    """
     m = load(model, profile, cache=False)
-    stages = m.order(nodes or None)
+    targets = nodes or None
+    stages = [("", s) for s in m.graph.generations(targets)] if generations else m.order(targets)
     number = 0
-    for stage in stages:
-        shown = [n for n in stage if with_inputs or not m.graph.nodes[n].is_input]
+    for group, names in stages:
+        shown = [n for n in names if with_inputs or not m.graph.nodes[n].is_input]
         if not shown:
             continue
         number += 1
-        click.echo(f"stage {number}: {', '.join(shown)}")
+        label = f" ({group})" if group else ""
+        click.echo(f"stage {number}{label}: {', '.join(shown)}")
 
 
 @cli.command()

@@ -113,16 +113,38 @@ class Graph:
     def ancestors(self, name: str) -> frozenset[str]:
         return frozenset(nx.ancestors(self.dag, name))
 
-    def stages(self, targets: Iterable[str] | None = None) -> list[list[str]]:
-        """Topological generations: every node in a stage needs only earlier stages."""
-        dag = self.dag
-        if targets is not None:
-            keep = set()
-            for t in targets:
-                t = self.resolve(t)
-                keep |= self.ancestors(t) | {t}
-            dag = dag.subgraph(keep)
-        return [sorted(stage) for stage in nx.topological_generations(dag)]
+    def _subgraph(self, targets: Iterable[str] | None) -> nx.DiGraph:
+        if targets is None:
+            return self.dag
+        keep: set[str] = set()
+        for t in targets:
+            t = self.resolve(t)
+            keep |= self.ancestors(t) | {t}
+        return self.dag.subgraph(keep)
+
+    def generations(self, targets: Iterable[str] | None = None) -> list[list[str]]:
+        """Topological generations: each node as early as its dependencies allow."""
+        return [sorted(stage) for stage in nx.topological_generations(self._subgraph(targets))]
+
+    def stages(self, targets: Iterable[str] | None = None) -> list[tuple[str, list[str]]]:
+        """The order the subsystem models run in: ``(group, nodes)`` stages.
+
+        A topological order that prefers subsystems in the order they were defined (mass,
+        frame rail, CG, cost ...), cut into runs of one subsystem; every stage needs only
+        earlier stages, and within a stage the nodes are in dependency order.
+        """
+        rank: dict[str, int] = {}
+        for n in self.nodes.values():
+            rank.setdefault(n.group, len(rank))
+        dag = self._subgraph(targets)
+        order = nx.lexicographical_topological_sort(dag, key=lambda n: (rank[self.nodes[n].group], n))
+        out: list[tuple[str, list[str]]] = []
+        for n in order:
+            group = self.nodes[n].group
+            if not out or out[-1][0] != group:
+                out.append((group, []))
+            out[-1][1].append(n)
+        return out
 
 
 @dataclass

@@ -136,7 +136,8 @@ class Model:
     def explain(self, name: str, depth: int | None = None) -> Explanation:
         return self.session.explain(name, depth)
 
-    def order(self, targets: Iterable[str] | None = None) -> list[list[str]]:
+    def order(self, targets: Iterable[str] | None = None) -> list[tuple[str, list[str]]]:
+        """Stages ``(subsystem, nodes)`` in the order the models must run (see Graph.stages)."""
         return self.graph.stages(targets)
 
     def outputs(self) -> list[str]:

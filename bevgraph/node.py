@@ -40,6 +40,7 @@ class Node:
     expensive: bool = False
     version: str = "1"
     tags: tuple[str, ...] = ()
+    group: str = ""                       # the subsystem (module) that defines it
     # inputs only
     default: Any = None
     choices: tuple[str, ...] | None = None
@@ -136,9 +137,13 @@ def collect(*modules: ModuleType) -> list[Node]:
     """Every node a module defines: decorated functions and its ``INPUTS`` list."""
     found: list[Node] = []
     for mod in modules:
-        found.extend(getattr(mod, "INPUTS", ()))
+        group = mod.__name__.rsplit(".", 1)[-1]
+        mine = list(getattr(mod, "INPUTS", ()))
         for obj in vars(mod).values():
             meta = getattr(obj, "bevgraph_node", None)
             if isinstance(meta, Node) and getattr(obj, "__module__", None) == mod.__name__:
-                found.append(meta)
+                mine.append(meta)
+        for n in mine:
+            n.group = group
+        found.extend(mine)
     return found

@@ -104,15 +104,16 @@ def test_explain_profit_shows_the_chain(cli):
 def test_order_lists_mass_before_frame_rail_before_cg_before_cost(cli):
     code, out, err = cli("order", "--profile", "legacy")
     assert code == 0, err
-    stage_of = {}
+    position = {}
     for line in out.splitlines():
-        stage, _, names = line.partition(": ")
-        for n in names.split(", "):
-            stage_of[n] = int(stage.split()[1])
-    assert stage_of["mass"] < stage_of["rail_stress"] < stage_of["cg_ratio"] or stage_of["sprung_mass"] < stage_of["rail_deflection"]
-    assert stage_of["frame_mass"] < stage_of["rail_beam"] < stage_of["rail_stress"]
-    assert stage_of["rail_loads"] < stage_of["cg_a"] < stage_of["kus"]
-    assert stage_of["frame_mass"] < stage_of["cost"] < stage_of["profit"]
+        names = line.partition(": ")[2].split(", ")
+        position.update({n: len(position) + i for i, n in enumerate(names)})
+    assert position["mass"] < position["rail_stress"] < position["cg_ratio"] < position["cost"] < position["profit"]
+    assert out.splitlines()[0].startswith("stage 1 (mass): ")
+    assert [line.split()[2] for line in out.splitlines()[:4]] == ["(mass):", "(frame_rail):", "(cg):", "(cost):"]
+    code, out, _ = cli("order", "--generations", "cost")
+    stages = [line.partition(": ")[2].split(", ") for line in out.splitlines()]
+    assert stages[-1] == ["cost"] and "frame_mass" in stages[1] and "rail_stress" not in out
 
 
 def test_nodes_graph_and_check(cli):

@@ -193,7 +193,7 @@ def test_failing_node_is_named():
 
 
 def test_stages_put_dependencies_first(toy):
-    stages = Graph(toy, "legacy").stages(["reach_ok"])
+    stages = Graph(toy, "legacy").generations(["reach_ok"])
     flat = {n: i for i, stage in enumerate(stages) for n in stage}
     assert flat["capacity"] < flat["battery_mass"] < flat["reach"] < flat["reach_ok"]
     assert "other_mass" not in flat

@@ -122,7 +122,7 @@ def drive_for_force(target, limit_front, limit_rear, front_on, rear_on):
     return min(target, limit_front if front_on else limit_rear)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
@@ -177,44 +177,50 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     return v, a, dv, di, power, omega, torque, eta
 
 
-@njit(cache=True, error_model="numpy")
-def _derivatives(p, motor, cyc_t, cyc_v, t, y, a_del, governed, f):
-    """f = d(v, I, x, E)/dt at (t, y); returns the outputs v, a, omega, T, eta."""
-    v, a, f[0], f[1], f[3], omega, torque, eta = evaluate(p, motor, cyc_t, cyc_v, t, y[0], y[1], a_del, governed)
-    f[2] = v
-    return v, a, omega, torque, eta
+def _step(p, motor, cyc_t, cyc_v, t, y, dt, a_del, governed, w, y_out):
+    """One Bogacki-Shampine step of size dt from (t, y) into y_out (L §2); w: scratch (4, 4).
 
-
-@njit(cache=True, error_model="numpy")
-def _ode3(p, motor, cyc_t, cyc_v, t, y, f0, dt, a_del, governed, w, y_out):
-    """One Bogacki-Shampine step of size dt from (t, y) with f0 = f(t, y); w: scratch (3, 4)."""
-    f1, f2, yst = w[0], w[1], w[2]
-    hb = dt * _B10
-    for n in range(4):
-        yst[n] = y[n] + f0[n] * hb
-    _derivatives(p, motor, cyc_t, cyc_v, t + dt * _B10, yst, a_del, governed, f1)
-    hb = dt * _B21
-    for n in range(4):
-        yst[n] = y[n] + f1[n] * hb
-    _derivatives(p, motor, cyc_t, cyc_v, t + dt * _B21, yst, a_del, governed, f2)
+    Returns the outputs v, a, omega, T, eta, P at (t, y) (stage 0, the major-step outputs).
+    One evaluate call site, so numba inlines the plant once.
+    """
+    f, yst = w[:3], w[3]
+    out = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    for stage in range(3):
+        ts, c = t, 0.0
+        if stage > 0:
+            c = _B10 if stage == 1 else _B21
+            ts = t + dt * c
+        hb = dt * c
+        for n in range(4):
+            yst[n] = y[n] + f[stage - 1, n] * hb if stage > 0 else y[n]
+        v, a, f[stage, 0], f[stage, 1], f[stage, 3], omega, torque, eta = evaluate(
+            p, motor, cyc_t, cyc_v, ts, yst[0], yst[1], a_del, governed)
+        f[stage, 2] = v
+        if stage == 0:
+            out = (v, a, omega, torque, eta, f[0, 3])
     hb0, hb1, hb2 = dt * _B30, dt * _B31, dt * _B32
     for n in range(4):
-        y_out[n] = y[n] + (f0[n] * hb0 + f1[n] * hb1 + f2[n] * hb2)
+        y_out[n] = y[n] + (f[0, n] * hb0 + f[1, n] * hb1 + f[2, n] * hb2)
+    return out
+
+
+_step_hot = njit(cache=True, inline="always", error_model="numpy")(_step)  # the major-step loop
+_step = njit(cache=True, error_model="numpy")(_step)  # the rare arrival sub-steps
 
 
 @njit(cache=True, error_model="numpy")
-def _arrive(p, motor, cyc_t, cyc_v, t, y, f0, h, a_del, w, y_out, v_end):
+def _arrive(p, motor, cyc_t, cyc_v, t, y, h, a_del, w, y_out, v_end):
     """Corrected step from (t, y) below v_cut whose free step ends at v_end >= v_cut.
 
     Locates the arrival at v_cut (Illinois regula falsi on the sub-step length) and finishes
     the step held at the limit, so the switch costs no O(h) error (C 9).
     """
     v_cut = p[V_CUT]
-    y_evt = w[3]
+    y_evt = np.empty(4)
     lo, g_lo, hi, g_hi, tau, side = 0.0, y[0] - v_cut, h, v_end - v_cut, h, 0
     for _ in range(_EVENT_ITERATIONS):
         tau = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
-        _ode3(p, motor, cyc_t, cyc_v, t, y, f0, tau, a_del, False, w, y_evt)
+        _step(p, motor, cyc_t, cyc_v, t, y, tau, a_del, False, w, y_evt)
         g = y_evt[0] - v_cut
         if abs(g) <= 1e-13 * v_cut or hi - lo <= 1e-13 * h:
             break
@@ -229,9 +235,7 @@ def _arrive(p, motor, cyc_t, cyc_v, t, y, f0, h, a_del, w, y_out, v_end):
                 g_lo *= 0.5
             side = 1
     y_evt[0] = v_cut
-    f_evt = w[4]
-    _derivatives(p, motor, cyc_t, cyc_v, t + tau, y_evt, a_del, True, f_evt)
-    _ode3(p, motor, cyc_t, cyc_v, t + tau, y_evt, f_evt, h - tau, a_del, True, w, y_out)
+    _step(p, motor, cyc_t, cyc_v, t + tau, y_evt, h - tau, a_del, True, w, y_out)
 
 
 @njit(cache=True, error_model="numpy")
@@ -244,9 +248,8 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
     h = p[H]
     corrected = p[CORRECTED] != 0.0
     y = np.empty(4)
-    f0 = np.empty(4)
     y_new = np.empty(4)
-    w = np.empty((5, 4))
+    w = np.empty((4, 4))
     for j in range(n_steps):
         k = k_first + j
         t = k * h
@@ -256,10 +259,15 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
             s[V] = p[V_CUT]
         y[0], y[1], y[2], y[3] = s[V], s[I], s[X], s[E]
         a_del = s[A_DEL]
-        v, a, omega, torque, eta = _derivatives(p, motor, cyc_t, cyc_v, t, y, a_del, True, f0)
+        # ode3 to t_{k+1}, computed up front (discarded if the run ends at step k); the Unit
+        # Delay keeps a_{k-1} through the minor stages (L §2)
+        below_limit = corrected and y[0] < p[V_CUT]
+        v, a, omega, torque, eta, power = _step_hot(p, motor, cyc_t, cyc_v, t, y, h, a_del, not below_limit, w, y_new)
+        if below_limit and y_new[0] >= p[V_CUT]:
+            _arrive(p, motor, cyc_t, cyc_v, t, y, h, a_del, w, y_new, y_new[0])
         log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v, a
         log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega, torque, eta
-        log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j] = f0[3], y[3], y[2]
+        log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j] = power, y[3], y[2]
         # discrete updates: running maximum, first major step at/above the mark (L §5)
         s[V_MAX] = max(s[V_MAX], v)
         if math.isnan(s[T_MARK]) and v >= p[V_MARK]:
@@ -278,16 +286,10 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
         elif k >= k_stop:
             code = STOP_TIME
         s[V_PREV], s[X_PREV], s[E_PREV] = v, y[2], y[3]
+        s[A_DEL] = a
         if code != SEGMENT_END:
             if code != BATTERY_EMPTY:
                 s[X_END], s[T_END] = y[2], t
-            s[A_DEL] = a
             return j + 1, code
-        # ode3 to t_{k+1}; the Unit Delay keeps a_{k-1} through the minor stages (L §2)
-        below_limit = corrected and y[0] < p[V_CUT]
-        _ode3(p, motor, cyc_t, cyc_v, t, y, f0, h, a_del, not below_limit, w, y_new)
-        if below_limit and y_new[0] >= p[V_CUT]:
-            _arrive(p, motor, cyc_t, cyc_v, t, y, f0, h, a_del, w, y_new, y_new[0])
         s[V], s[I], s[X], s[E] = y_new[0], y_new[1], y_new[2], y_new[3]
-        s[A_DEL] = a
     return n_steps, SEGMENT_END

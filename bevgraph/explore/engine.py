@@ -1,0 +1,305 @@
+"""Evaluating many designs: one model per worker, batches of designs, local or Dask workers.
+
+A worker loads the model once (per job) and then only ``set``s the variables that changed
+from its previous design, so the session keeps every node that does not depend on them (the
+skidpad of designs that differ only in the drive ratio). Expensive results go to the shared
+disk cache unless they are large (see :class:`SweepCache`). Engines take batches of
+``(index, {name: value})`` and yield lists of result rows as batches finish.
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+import multiprocessing
+import os
+import signal
+import tempfile
+import threading
+import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass, fields, is_dataclass
+from pathlib import Path
+from typing import Any, Iterable, Iterator
+
+import numpy as np
+
+from ..cache import ResultCache
+from ..errors import BevgraphError, InputError
+from ..model import Model, load
+
+# A full simulation result carries its traces (megabytes); the disk cache keeps only small
+# entries, or a 1800-design sweep would write tens of gigabytes. Large ones stay in memory.
+DISK_ENTRY_LIMIT = 256 * 1024  # bytes of array data
+MEMORY_ENTRIES = 8
+STATUS_COLUMNS = ("feasible", "failed_check", "skipped", "error")
+CONNECT_TIMEOUT = 10.0  # [s] to reach a Dask scheduler
+
+
+def _array_bytes(value: Any, depth: int = 0) -> int:
+    """Bytes of the numpy arrays a result holds (dataclasses, tuples, lists, dicts; 4 levels)."""
+    if isinstance(value, np.ndarray):
+        return value.nbytes
+    if depth >= 4:
+        return 0
+    if is_dataclass(value) and not isinstance(value, type):
+        return sum(_array_bytes(getattr(value, f.name), depth + 1) for f in fields(value))
+    if isinstance(value, (list, tuple)):
+        return sum(_array_bytes(v, depth + 1) for v in value)
+    if isinstance(value, dict):
+        return sum(_array_bytes(v, depth + 1) for v in value.values())
+    return 0
+
+
+class SweepCache(ResultCache):
+    """The result cache of sweeps: a small memory LRU; only small entries are written to disk."""
+
+    def __init__(self, folder: Path | None, memory_entries: int = MEMORY_ENTRIES,
+                 disk_limit: int = DISK_ENTRY_LIMIT):
+        super().__init__(folder, memory_entries)
+        self.disk_limit = disk_limit
+
+    def put(self, key: str, value: Any) -> None:
+        if _array_bytes(value) <= self.disk_limit:
+            super().put(key, value)
+        else:
+            self._remember(key, value)
+
+
+@dataclass(frozen=True)
+class Job:
+    """What a worker needs to rebuild the model: picklable, hashable, sent with every batch.
+
+    The model file travels as text, so workers on other machines need only bevgraph itself.
+    """
+
+    model_text: str | None
+    model_name: str | None
+    profile: str
+    sets: tuple[tuple[str, str], ...]
+    cache_dir: str | None
+    skip_infeasible: bool = False
+
+    @classmethod
+    def create(cls, model_path: str | Path | None, profile: str, sets: dict[str, str],
+               cache_dir: str | Path | None, skip_infeasible: bool = False) -> "Job":
+        text = name = None
+        if model_path is not None:
+            path = Path(model_path)
+            try:
+                text = path.read_text()
+            except OSError as exc:
+                raise InputError(f"cannot read {path}: {exc.strerror}") from None
+            name = path.name
+        return cls(text, name, profile, tuple(sorted(sets.items())),
+                   None if cache_dir is None else str(Path(cache_dir).resolve()), skip_infeasible)
+
+    def load(self) -> Model:
+        cache = SweepCache(None if self.cache_dir is None else Path(self.cache_dir))
+        if self.model_text is None:
+            return load(None, self.profile, cache=cache, set=dict(self.sets))
+        digest = hashlib.sha256(self.model_text.encode()).hexdigest()[:16]
+        folder = Path(tempfile.gettempdir()) / f"bevgraph-jobs-{os.getuid() if hasattr(os, 'getuid') else 0}" / digest
+        path = folder / self.model_name
+        if not path.is_file():
+            folder.mkdir(parents=True, exist_ok=True)
+            tmp = folder / f".{self.model_name}.{os.getpid()}.tmp"
+            tmp.write_text(self.model_text)
+            os.replace(tmp, path)
+        return load(path, self.profile, cache=cache, set=dict(self.sets))
+
+
+def _is_cheap(model: Model, name: str) -> bool:
+    g = model.graph
+    return not g.nodes[name].expensive and not any(g.nodes[a].expensive for a in g.ancestors(name))
+
+
+def plain_value(value: Any) -> Any:
+    """A CSV-ready scalar: bool, float or text."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        return float(value)
+    return value if isinstance(value, str) else repr(value)
+
+
+class DesignEvaluator:
+    """Evaluates designs on one model: cheap outputs first, errors kept in the row."""
+
+    def __init__(self, model: Model, skip_infeasible: bool = False):
+        self.model = model
+        self.skip_infeasible = skip_infeasible
+        outputs = model.outputs()
+        tags = {n: model.graph.nodes[n].tags for n in outputs}
+        self.outputs = outputs
+        self.cheap = [n for n in outputs if _is_cheap(model, n)]
+        self.costly = [n for n in outputs if n not in self.cheap]
+        self.checks = [n for n in self.cheap + self.costly if "check" in tags[n]]
+        self.current: dict[str, Any] = {}
+
+    def columns(self, inputs: Iterable[str]) -> list[str]:
+        return ["design", *inputs, *self.outputs, *STATUS_COLUMNS]
+
+    def _failed_node(self, name: str, exc: BevgraphError) -> str:
+        """The node that raised: errors read 'node: message'; else the output asked for."""
+        head = str(exc).split(":", 1)[0].strip()
+        return head if head in self.model.graph.nodes else name
+
+    def evaluate(self, index: int, values: dict[str, Any]) -> dict[str, Any]:
+        m, g = self.model, self.model.graph
+        row: dict[str, Any] = {"design": index, **{k: plain_value(v) for k, v in values.items()}}
+        error = ""
+        try:
+            m.set({k: v for k, v in values.items() if self.current.get(k, _MISSING) != v}, origin="sweep")
+            self.current.update(values)
+        except BevgraphError as exc:
+            self.current = {}  # the session may hold part of the change; set everything next time
+            return {**row, "feasible": False, "failed_check": "", "skipped": True, "error": str(exc)}
+        failed: set[str] = set()
+
+        def compute(names: list[str]) -> None:
+            nonlocal error
+            for name in names:
+                if failed & (g.ancestors(name) | {name}):
+                    continue  # its failing ancestor is not run again
+                try:
+                    row[name] = plain_value(m.value(name))
+                except BevgraphError as exc:
+                    failed.add(self._failed_node(name, exc))
+                    error = error or str(exc)
+                except Exception as exc:  # a bug must not kill a long sweep either; keep the text
+                    failed.add(name)
+                    error = error or f"internal error in {name}: {type(exc).__name__}: {exc}"
+
+        compute(self.cheap)
+        skipped = self.skip_infeasible and any(row.get(c) is False for c in self.checks if c in self.cheap)
+        if not skipped:
+            compute(self.costly)
+        first = next((c for c in self.checks if row.get(c) is False), "")
+        evaluated = all(isinstance(row.get(c), bool) for c in self.checks)
+        return {**row, "feasible": bool(evaluated and not first and not error), "failed_check": first,
+                "skipped": skipped, "error": error}
+
+
+_MISSING = object()
+_local = threading.local()  # Dask may run tasks in threads: one evaluator per thread
+
+
+def evaluator_for(job: Job) -> DesignEvaluator:
+    """This worker's evaluator of the job, built on first use."""
+    cache = getattr(_local, "evaluators", None)
+    if cache is None:
+        cache = _local.evaluators = {}
+    if job not in cache:
+        cache.clear()  # one job at a time per worker; an old model is not reused
+        cache[job] = DesignEvaluator(job.load(), job.skip_infeasible)
+    return cache[job]
+
+
+def evaluate_batch(job: Job, batch: list[tuple[int, dict[str, Any]]]) -> list[dict[str, Any]]:
+    """Worker entry point: the rows of a batch of designs, in the batch's order."""
+    evaluator = evaluator_for(job)
+    return [evaluator.evaluate(index, values) for index, values in batch]
+
+
+def _ignore_sigint() -> None:
+    """Workers leave Ctrl-C to the driver, which stops the pool (no traceback per worker)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def run_inline(job: Job, batches: list[list]) -> Iterator[list[dict]]:
+    """In this process: one worker, no pool (``--workers 1``)."""
+    for batch in batches:
+        yield evaluate_batch(job, batch)
+
+
+def run_local(job: Job, batches: list[list], workers: int) -> Iterator[list[dict]]:
+    """Local worker processes; every batch is submitted at once, rows come back as they finish."""
+    if workers <= 1 or len(batches) <= 1:
+        yield from run_inline(job, batches)
+        return
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(batches)), mp_context=context,
+                               initializer=_ignore_sigint)
+    try:
+        pending = {pool.submit(evaluate_batch, job, b) for b in batches}
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for future in done:
+                yield future.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def run_dask(job: Job, batches: list[list], address: str) -> Iterator[list[dict]]:
+    """An existing Dask distributed cluster (its workers need bevgraph installed)."""
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise InputError("--scheduler needs Dask distributed: pip install 'dask[distributed]'") from None
+    try:
+        client = Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+    except (OSError, TimeoutError) as exc:
+        raise InputError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+    futures = []
+    try:
+        futures = [client.submit(evaluate_batch, job, b, pure=False) for b in batches]
+        for future in as_completed(futures):
+            yield future.result()
+    finally:
+        for f in futures:
+            f.cancel()
+        client.close()
+
+
+def run(job: Job, batches: list[list], workers: int, scheduler: str | None = None) -> Iterator[list[dict]]:
+    """Rows of every batch: on the Dask cluster at ``scheduler``, else ``workers`` local processes."""
+    if scheduler:
+        return run_dask(job, batches, scheduler)
+    return run_local(job, batches, workers)
+
+
+def default_workers() -> int:
+    return os.cpu_count() or 1
+
+
+class Progress:
+    """A one-line progress bar with rate and ETA on stderr, drawn only on a terminal."""
+
+    def __init__(self, total: int, label: str, stream=None, every: float = 0.2):
+        import sys
+
+        self.stream = stream or sys.stderr
+        self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.total, self.label, self.every = total, label, every
+        self.done = 0
+        self.start = self.last = time.perf_counter()
+
+    def update(self, n: int) -> None:
+        self.done += n
+        now = time.perf_counter()
+        if self.enabled and (now - self.last >= self.every or self.done >= self.total):
+            self.last = now
+            rate = self.done / max(now - self.start, 1e-9)
+            eta = (self.total - self.done) / rate if rate > 0 else math.inf
+            width = 30
+            fill = int(width * self.done / max(self.total, 1))
+            self.stream.write(f"\r{self.label} [{'#' * fill}{'.' * (width - fill)}] {self.done}/{self.total} "
+                              f"{rate:.1f}/s ETA {_clock(eta)} ")
+            self.stream.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            self.stream.write("\n")
+            self.stream.flush()
+
+    @property
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.start
+
+
+def _clock(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "--:--"
+    s = int(round(seconds))
+    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"

@@ -1,0 +1,144 @@
+"""Design spaces: ``--grid NAME=VALUES`` and ``[sweep]`` tables parsed into validated axes.
+
+VALUES is a comma list (``RWD1,RWD2``, ``30kWh,45kWh``) or an inclusive range
+``START..STOP:STEP[UNIT]`` (``30..120:10kWh``, ``1..10:1``). Range points are computed in
+decimal arithmetic (``start + i * step``), so ``0.1..0.3:0.1`` gives exactly the floats that
+``--set`` of ``0.1``, ``0.2`` and ``0.3`` gives. Every value is parsed by its input node, so a
+wrong unit, an out-of-range value or an unknown choice is reported before anything runs.
+"""
+from __future__ import annotations
+
+import itertools
+import re
+from dataclasses import dataclass
+from decimal import Decimal, InvalidOperation
+from typing import Any, Iterable, Iterator
+
+from ..errors import InputError
+from ..model import Model
+
+MAX_AXIS_VALUES = 10_000
+MAX_DESIGNS = 1_000_000
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_RANGE = re.compile(rf"^\s*({_NUMBER})\s*([^.:\s][^:]*?)?\s*\.\.\s*({_NUMBER})\s*([^:]*?)\s*"
+                    rf"(?::\s*({_NUMBER})\s*(.*?))?\s*$")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One swept input: its canonical node name and its parsed values (node units or choices)."""
+
+    name: str
+    values: tuple[Any, ...]
+    unit: str | None
+
+
+def _decimal(text: str, where: str) -> Decimal:
+    try:
+        return Decimal(text)
+    except InvalidOperation:
+        raise InputError(f"{where}: cannot read {text!r} as a number") from None
+
+
+def range_values(text: str, where: str = "range") -> list[str]:
+    """The points of ``START..STOP:STEP[UNIT]`` as text (``['30 kWh', '40 kWh', ...]``)."""
+    m = _RANGE.match(text)
+    if not m:
+        raise InputError(f"{where}: {text!r} is not a range START..STOP:STEP[UNIT], e.g. 30..120:10kWh")
+    start_t, unit_a, stop_t, unit_b, step_t, unit_c = m.groups()
+    if step_t is None:
+        raise InputError(f"{where}: the range {text!r} needs a step: START..STOP:STEP[UNIT], e.g. 30..120:10kWh")
+    units = {u.strip() for u in (unit_a, unit_b, unit_c) if u and u.strip()}
+    if len(units) > 1:
+        raise InputError(f"{where}: the range {text!r} mixes units {', '.join(sorted(units))}; give one unit at the end")
+    unit = units.pop() if units else ""
+    start, stop, step = (_decimal(t, where) for t in (start_t, stop_t, step_t))
+    if step == 0:
+        raise InputError(f"{where}: the range {text!r} has a zero step")
+    span = (stop - start) / step
+    if span < 0:
+        raise InputError(f"{where}: the range {text!r} is empty (STOP is on the wrong side of START for STEP)")
+    count = int(span) + 1  # truncation: a last step that would pass STOP is left out
+    if count > MAX_AXIS_VALUES:
+        raise InputError(f"{where}: the range {text!r} has {count} points; at most {MAX_AXIS_VALUES} per axis")
+    return [f"{format(start + i * step, 'f')} {unit}".strip() for i in range(count)]
+
+
+def split_values(text: str, where: str) -> list[str]:
+    """VALUES text as a list of value texts: a range, or a comma list."""
+    if ".." in text:
+        return range_values(text, where)
+    items = [v.strip() for v in text.split(",")]
+    if not text.strip() or any(not v for v in items):
+        raise InputError(f"{where}: empty value in {text!r}; give a list A,B,C or a range START..STOP:STEP[UNIT]")
+    if len(items) > MAX_AXIS_VALUES:
+        raise InputError(f"{where}: {len(items)} values; at most {MAX_AXIS_VALUES} per axis")
+    return items
+
+
+def parse_grid_option(option: str) -> tuple[str, list[str]]:
+    """``NAME=VALUES`` of ``--grid`` into the name and the value texts."""
+    name, sep, values = option.partition("=")
+    if not sep or not name.strip():
+        raise InputError(f"--grid needs NAME=VALUES, got {option!r}")
+    return name.strip(), split_values(values, f"--grid {name.strip()}")
+
+
+def table_values(name: str, raw: Any, where: str) -> list[Any]:
+    """One entry of a ``[sweep]`` table: a TOML list, a VALUES string, or a single value."""
+    if isinstance(raw, list):
+        if not raw:
+            raise InputError(f"{where}: {name} has an empty list")
+        return [str(v) if isinstance(v, str) else v for v in raw]
+    if isinstance(raw, str):
+        return split_values(raw, f"{where}: {name}")
+    if isinstance(raw, (int, float)) and not isinstance(raw, bool):
+        return [raw]
+    raise InputError(f"{where}: {name} must be a list, a range string or a value, got {raw!r}")
+
+
+def make_axis(model: Model, name: str, raw_values: Iterable[Any], where: str) -> Axis:
+    """Validate the values with the input node; the axis keeps them parsed (exact ``--set`` floats)."""
+    canonical = model.graph.resolve(name)
+    node = model.graph.nodes[canonical]
+    if not node.is_input:
+        raise InputError(f"{where}: {canonical!r} is computed, not an input; sweep an input")
+    values = []
+    for raw in raw_values:
+        value = node.parse(raw)
+        if value not in values:
+            values.append(value)
+    return Axis(canonical, tuple(values), node.unit)
+
+
+def build_axes(model: Model, options: Iterable[str] = ()) -> list[Axis]:
+    """The model file's ``[sweep]`` table with ``--grid`` options replacing or adding axes."""
+    where = model.spec.path.name if model.spec.path else "model file"
+    axes: dict[str, Axis] = {}
+    for name, raw in model.spec.sweep.items():
+        axis = make_axis(model, name, table_values(name, raw, f"{where} [sweep]"), f"{where} [sweep]")
+        axes[axis.name] = axis
+    for option in options:
+        name, texts = parse_grid_option(option)
+        axis = make_axis(model, name, texts, f"--grid {name}")
+        axes[axis.name] = axis
+    if not axes:
+        raise InputError(f"nothing to sweep: {where} has no [sweep] table; give --grid NAME=VALUES")
+    size = grid_size(axes.values())
+    if size > MAX_DESIGNS:
+        raise InputError(f"the grid has {size:,} designs; at most {MAX_DESIGNS:,}")
+    return list(axes.values())
+
+
+def grid_size(axes: Iterable[Axis]) -> int:
+    size = 1
+    for axis in axes:
+        size *= len(axis.values)
+    return size
+
+
+def designs(axes: list[Axis]) -> Iterator[tuple[int, dict[str, Any]]]:
+    """(index, {name: value}) in grid order: the first axis varies slowest."""
+    names = [a.name for a in axes]
+    for index, combo in enumerate(itertools.product(*(a.values for a in axes))):
+        yield index, dict(zip(names, combo))
