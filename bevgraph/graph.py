@@ -20,7 +20,7 @@ import numpy as np
 from .cache import ResultCache, cache_key
 from .errors import BevgraphError, GraphError, InputError, NodeEvaluationError, UnitError, UnknownNodeError
 from .node import Node
-from .units import Quantity, conversion_factor, fmt_unit, parse_unit, same_dimension
+from .units import Quantity, conversion_factor, fmt_unit, parse_unit, same_dimension, to_si
 
 
 def closest(name: str, candidates: Iterable[str]) -> str:
@@ -59,6 +59,9 @@ class Graph:
         # plan[name] = ((dependency, factor or None), ...): the conversions at each edge
         self.plan: dict[str, tuple[tuple[str, float | None], ...]] = {
             n.name: tuple(self._edge(n, dep) for dep in n.deps) for n in self.nodes.values() if not n.is_input}
+        # cache keys of expensive nodes see their inputs in SI: factor per dependency (None: as is)
+        self.si_factors: dict[str, tuple[float | None, ...]] = {
+            n.name: tuple(self._si_factor(n, dep) for dep in n.deps) for n in self.nodes.values() if n.expensive}
 
     @staticmethod
     def _select_variants(nodes: Iterable[Node], profile: str) -> dict[str, Node]:
@@ -93,6 +96,10 @@ class Graph:
             raise GraphError(f"edge {where}: {producer.name} is in {fmt_unit(producer.unit) or 'dimensionless'}, "
                              f"{user.name} wants {fmt_unit(wanted) or 'dimensionless'}")
         return producer.name, conversion_factor(producer.unit, wanted)
+
+    def _si_factor(self, user: Node, dep: str) -> float | None:
+        unit = user.input_units.get(dep) or self.nodes[self.aliases.get(dep, dep)].unit
+        return None if unit is None else to_si(1.0, unit)
 
     def names(self) -> list[str]:
         return sorted(self.nodes)
@@ -270,8 +277,10 @@ class Session:
     def _compute(self, node: Node, args: list[Any]) -> tuple[Any, str]:
         key = None
         if node.expensive and self.cache is not None:
+            si = [a if f is None or isinstance(a, (bool, np.bool_)) else a * f
+                  for a, f in zip(args, self.graph.si_factors[node.name])]
             key = cache_key(node.name, f"{node.version}:{self.code_version}", self.graph.profile,
-                            dict(zip(node.deps, args)))
+                            dict(zip(node.deps, si)))
             hit, value = self.cache.get(key)
             if hit:
                 return value, "cache"

@@ -201,9 +201,17 @@ def evaluate_batch(job: Job, batch: list[tuple[int, dict[str, Any]]]) -> list[di
     return [evaluator.evaluate(index, values) for index, values in batch]
 
 
-def _ignore_sigint() -> None:
-    """Workers leave Ctrl-C to the driver, which stops the pool (no traceback per worker)."""
+def _worker_init(parent: int) -> None:
+    """Workers leave Ctrl-C to the driver, which stops the pool (no traceback per worker),
+    and exit when the driver is gone (killed with -9, it cannot stop them itself)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
 
 
 def run_inline(job: Job, batches: list[list]) -> Iterator[list[dict]]:
@@ -220,14 +228,19 @@ def run_local(job: Job, batches: list[list], workers: int) -> Iterator[list[dict
     methods = multiprocessing.get_all_start_methods()
     context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
     pool = ProcessPoolExecutor(max_workers=min(workers, len(batches)), mp_context=context,
-                               initializer=_ignore_sigint)
+                               initializer=_worker_init, initargs=(os.getpid(),))
+    finished = False
     try:
         pending = {pool.submit(evaluate_batch, job, b) for b in batches}
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
                 yield future.result()
+        finished = True
     finally:
+        if not finished:  # interrupted or failed: do not wait for the running batches
+            for process in list(getattr(pool, "_processes", {}).values()):  # no public API before 3.14
+                process.terminate()
         pool.shutdown(wait=True, cancel_futures=True)
 
 

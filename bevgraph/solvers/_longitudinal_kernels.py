@@ -177,6 +177,7 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     return v, a, dv, di, power, omega, torque, eta
 
 
+@njit(cache=True, error_model="numpy")
 def _step(p, motor, cyc_t, cyc_v, t, y, dt, a_del, governed, w, y_out):
     """One Bogacki-Shampine step of size dt from (t, y) into y_out (L §2); w: scratch (4, 4).
 
@@ -202,10 +203,6 @@ def _step(p, motor, cyc_t, cyc_v, t, y, dt, a_del, governed, w, y_out):
     for n in range(4):
         y_out[n] = y[n] + (f[0, n] * hb0 + f[1, n] * hb1 + f[2, n] * hb2)
     return out
-
-
-_step_hot = njit(cache=True, inline="always", error_model="numpy")(_step)  # the major-step loop
-_step = njit(cache=True, error_model="numpy")(_step)  # the rare arrival sub-steps
 
 
 @njit(cache=True, error_model="numpy")
@@ -262,7 +259,7 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
         # ode3 to t_{k+1}, computed up front (discarded if the run ends at step k); the Unit
         # Delay keeps a_{k-1} through the minor stages (L §2)
         below_limit = corrected and y[0] < p[V_CUT]
-        v, a, omega, torque, eta, power = _step_hot(p, motor, cyc_t, cyc_v, t, y, h, a_del, not below_limit, w, y_new)
+        v, a, omega, torque, eta, power = _step(p, motor, cyc_t, cyc_v, t, y, h, a_del, not below_limit, w, y_new)
         if below_limit and y_new[0] >= p[V_CUT]:
             _arrive(p, motor, cyc_t, cyc_v, t, y, h, a_del, w, y_new, y_new[0])
         log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v, a
