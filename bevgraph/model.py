@@ -143,13 +143,18 @@ class Model:
     def outputs(self) -> list[str]:
         """The headline outputs, then every requirement check (and margin) of this profile."""
         names = [self.graph.resolve(n) for n in self.spec.outputs if self._present(n)]
-        checks = [n for n, node in self.graph.nodes.items() if "check" in node.tags]
-        margins = [n for n, node in self.graph.nodes.items() if "margin" in node.tags]
+        checks = sorted((n for n, node in self.graph.nodes.items() if "check" in node.tags), key=self._is_costly)
+        margins = sorted((n for n, node in self.graph.nodes.items() if "margin" in node.tags), key=self._is_costly)
         out: list[str] = []
         for n in [*names, *checks, *margins]:
             if n not in out:
                 out.append(n)
         return out
+
+    def _is_costly(self, name: str) -> bool:
+        """Whether a node needs an expensive node (cheap checks are listed, and run, first)."""
+        nodes = self.graph.nodes
+        return nodes[name].expensive or any(nodes[a].expensive for a in self.graph.ancestors(name))
 
     def _present(self, name: str) -> bool:
         return name in self.graph.nodes or name in self.graph.aliases

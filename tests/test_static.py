@@ -174,3 +174,26 @@ def test_corrected_kus_in_deg_per_g():
     front, rear = weight * m.value("cg_b") / 2.7, weight * m.value("cg_a") / 2.7
     assert m.value("kus") == pytest.approx(front / 2580 - rear / 6000, rel=1e-12)
     assert m.unit("kus") == "deg/gee"
+
+
+def test_ramp_angles_by_tyre_tangent():
+    from bevgraph.vehicle.layout import ramp_angle
+    assert ramp_angle(0.622, 0.0, 0.33) == pytest.approx(0.0, abs=1e-12)  # body at ground level
+    assert ramp_angle(5.0, 0.14, 1e-9) == pytest.approx(math.degrees(math.atan(0.14 / 5.0)), rel=1e-6)  # point wheel
+    # the ramp through (−L, h) tangent to the tyre: distance from the wheel centre equals r
+    angle = math.radians(ramp_angle(0.622, 0.14, 0.32985))
+    direction = np.array([math.cos(angle), -math.sin(angle)])
+    rel = np.array([0.622, 0.32985 - 0.14])
+    assert abs(rel[0] * direction[1] - rel[1] * direction[0]) == pytest.approx(0.32985, rel=1e-12)
+    m = model("corrected", "models/aue881_final.toml")
+    assert m.value("approach_angle") == pytest.approx(13.50435, abs=1e-4) and m.value("approach_angle_ok")
+    assert m.value("breakover_angle") == pytest.approx(2 * ramp_angle(1.35, 0.14, 0.32985), rel=1e-12)
+    low = model("corrected", "models/aue881_final.toml", H156="100 mm")
+    assert low.value("ground_clearance_ok") is False and low.value("approach_angle_ok") is False
+
+
+def test_ride_frequency_check_sees_hand_set_springs():
+    m = model("corrected", "models/aue881_final.toml")
+    assert m.value("ride_frequency_ok") is True
+    m.set(spring_rate_front="14404 N/m")  # the legacy (Q8) spring: resonates far below 1.2 Hz
+    assert m.value("ride_frequency_ok") is False and m.value("ride_frequency_margin") < -0.1

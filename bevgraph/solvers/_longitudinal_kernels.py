@@ -285,8 +285,6 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
         s[V_PREV], s[X_PREV], s[E_PREV] = v, y[2], y[3]
         s[A_DEL] = a
         if code != SEGMENT_END:
-            if code != BATTERY_EMPTY:
-                s[X_END], s[T_END] = y[2], t
             return j + 1, code
         s[V], s[I], s[X], s[E] = y_new[0], y_new[1], y_new[2], y_new[3]
     return n_steps, SEGMENT_END

@@ -63,7 +63,7 @@ __all__ = [
 ]
 
 KMH_100 = 100.0 / 3.6  # [m/s]
-CORRECTED_TIME_STEP = 0.01  # [s] fine fixed step of the corrected runs (C 9)
+CORRECTED_TIME_STEP = 0.02  # [s] fine fixed step of the corrected runs (C 9)
 MAX_STEPS = 5_000_000  # simulated major steps per run before it is cut off as unfinished
 _CHUNK = 1 << 14  # steps per kernel call where no lap structure is needed
 _REPEAT_TOL = 1e-11  # relative match of (v, I, a_del) at consecutive lap boundaries
@@ -443,9 +443,8 @@ def legacy_slope_run(vehicle: Vehicle, motor: MotorMap, time_step: float, *, gra
 def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate) -> RangeRun:
     lap_steps = _lap_steps(cycle, time_step) if periodic else None
     out = _simulate(p, motor, cycle, _stop_step(stop_time, time_step), max_steps, lap_steps)
-    if interpolate:
-        distance, end_time = out.state[_k.X_END], out.state[_k.T_END]
-        energy = min(p[_k.E_USEFUL], out.trace.energy[-1])
+    if interpolate and out.code == _k.BATTERY_EMPTY:
+        distance, end_time, energy = out.state[_k.X_END], out.state[_k.T_END], p[_k.E_USEFUL]
     else:
         distance, end_time, energy = out.trace.distance[-1], out.trace.time[-1], out.trace.energy[-1]
     per_km = energy / 3.6 / distance if distance > 0 else math.inf  # J/m -> Wh/km

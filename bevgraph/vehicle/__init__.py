@@ -4,9 +4,9 @@ from __future__ import annotations
 from functools import lru_cache
 
 from ..node import Node, collect
-from . import cg, cost, dynamics, frame_rail, inputs, mass, performance, profit, suspension
+from . import cg, cost, dynamics, frame_rail, inputs, layout, mass, performance, profit, suspension
 
-MODULES = (inputs, mass, frame_rail, cg, cost, suspension, dynamics, performance, profit)
+MODULES = (inputs, mass, frame_rail, cg, cost, suspension, dynamics, performance, layout, profit)
 
 
 @lru_cache(maxsize=1)

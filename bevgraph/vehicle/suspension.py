@@ -26,11 +26,15 @@ def _legacy_damper(corner_mass, frequency, damping_ratio):
     return 4 * math.pi * damping_ratio * frequency * corner_mass
 
 
-def _natural_from_resonance(frequency, damping_ratio):
-    """ω_n from the transmissibility peak ω_peak = ω_n √((√(1 + 8ζ²) − 1) / (4ζ²)) [rad/s]."""
+def _resonance_ratio(damping_ratio):
+    """ω_peak / ω_n of the base-excited quarter car: √((√(1 + 8ζ²) − 1) / (4ζ²))."""
     z2 = damping_ratio ** 2
-    ratio = math.sqrt((math.sqrt(1 + 8 * z2) - 1) / (4 * z2)) if z2 > 0 else 1.0
-    return 2 * math.pi * frequency / ratio
+    return math.sqrt((math.sqrt(1 + 8 * z2) - 1) / (4 * z2)) if z2 > 0 else 1.0
+
+
+def _natural_from_resonance(frequency, damping_ratio):
+    """ω_n [rad/s] whose transmissibility peak is at ``frequency`` [Hz]."""
+    return 2 * math.pi * frequency / _resonance_ratio(damping_ratio)
 
 
 def corrected_spring(corner_mass, frequency, damping_ratio, motion_ratio):
@@ -94,3 +98,34 @@ def damping_front_resonance(corner_sprung_mass_front, ride_frequency_front, damp
 def damping_rear_resonance(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio, motion_ratio):
     """Rear damper rate for ζ = 0.3 at the wheel."""
     return corrected_damper(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio, motion_ratio)
+
+
+def quarter_car_resonance(corner_mass, spring_rate, damper_rate, motion_ratio):
+    """Peak of the road-to-body transmissibility [Hz] and damping ratio of the quarter car."""
+    wheel_rate, wheel_damping = spring_rate * motion_ratio ** 2, damper_rate * motion_ratio ** 2
+    omega_n = math.sqrt(wheel_rate / corner_mass)
+    zeta = wheel_damping / (2 * math.sqrt(wheel_rate * corner_mass))
+    return omega_n * _resonance_ratio(zeta) / (2 * math.pi), zeta
+
+
+@node("", profile="corrected", tags=("margin",), inputs={
+    "corner_sprung_mass_front": "kg", "corner_sprung_mass_rear": "kg", "spring_rate_front": "N/m",
+    "spring_rate_rear": "N/m", "damping_front": "N*s/m", "damping_rear": "N*s/m",
+    "ride_frequency_front": "Hz", "ride_frequency_rear": "Hz"},
+    eq="tol − max |f_res / f_target − 1|, |ζ / 0.3 − 1|")
+def ride_frequency_margin(corner_sprung_mass_front, corner_sprung_mass_rear, spring_rate_front, spring_rate_rear,
+                          damping_front, damping_rear, ride_frequency_front, ride_frequency_rear, damping_ratio,
+                          motion_ratio, ride_frequency_tolerance):
+    """How well the fitted springs and dampers (possibly set by hand) meet the ride targets."""
+    worst = 0.0
+    for mass, k, c, target in ((corner_sprung_mass_front, spring_rate_front, damping_front, ride_frequency_front),
+                               (corner_sprung_mass_rear, spring_rate_rear, damping_rear, ride_frequency_rear)):
+        f, zeta = quarter_car_resonance(mass, k, c, motion_ratio)
+        worst = max(worst, abs(f / target - 1), abs(zeta / damping_ratio - 1) if damping_ratio > 0 else 0.0)
+    return ride_frequency_tolerance - worst
+
+
+@node(None, profile="corrected", tags=("check",), eq="resonance at 1.2 / 1.44 Hz, ζ = 0.3")
+def ride_frequency_ok(ride_frequency_margin):
+    """Ride frequency 1.2 Hz front, 1.44 Hz rear, damping at 30 % of critical."""
+    return bool(ride_frequency_margin >= 0)

@@ -1,0 +1,113 @@
+"""The sweep driver: a grid of designs evaluated in parallel batches, recorded as it goes.
+
+Batches are planned so that designs sharing an expensive sub-result go to the same worker:
+an expensive node that some swept variable does not reach (the legacy skidpad does not
+depend on the drive ratio) is shared by the designs that differ only in such variables, so
+those designs form one group, evaluated one after the other in one session.
+"""
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import math
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError
+from ..model import Model
+from . import engine
+from .grid import Axis, designs, grid_size
+from .recorder import CsvRecorder
+
+MAX_BATCH = 64        # designs per batch, at most
+BATCHES_PER_WORKER = 6  # enough batches to balance the load and show progress
+
+
+def sharing_groups(model: Model, axes: list[Axis]) -> tuple[list[str], list[str]]:
+    """(key axes, inner axes): designs equal in the key axes share every shareable expensive node."""
+    g = model.graph
+    expensive = [n for n, node in g.nodes.items() if node.expensive]
+    reaches = {a.name: {e for e in expensive if e in g.descendants(a.name)} for a in axes}
+    shared = [e for e in expensive if 0 < sum(e in r for r in reaches.values()) < len(axes)]
+    if not shared:
+        return [a.name for a in axes], []
+    key = [a.name for a in axes if any(e in reaches[a.name] for e in shared)]
+    return key, [a.name for a in axes if a.name not in key]
+
+
+def plan_batches(model: Model, axes: list[Axis], todo: list[tuple[int, dict[str, Any]]],
+                 workers: int) -> list[list[tuple[int, dict[str, Any]]]]:
+    """Batches of whole sharing groups, in grid order, about n / (workers * 6) designs each."""
+    key, inner = sharing_groups(model, axes)
+    position = {a.name: {v: i for i, v in enumerate(a.values)} for a in axes}
+
+    def rank(names, values):
+        return tuple(position[n][values[n]] for n in names)
+
+    ordered = sorted(todo, key=lambda d: (rank(key, d[1]), rank(inner, d[1])))
+    groups: list[list] = []
+    for design in ordered:
+        if inner and groups and rank(key, groups[-1][0][1]) == rank(key, design[1]):
+            groups[-1].append(design)
+        else:
+            groups.append([design])
+    target = max(1, min(MAX_BATCH, math.ceil(len(todo) / (max(workers, 1) * BATCHES_PER_WORKER))))
+    batches: list[list] = []
+    for group in groups:
+        if len(group) > 4 * target:  # a huge group: split it; the disk cache still shares
+            batches.extend(group[i:i + target] for i in range(0, len(group), target))
+        elif batches and len(batches[-1]) < target:
+            batches[-1].extend(group)
+        else:
+            batches.append(list(group))
+    return batches
+
+
+@dataclass
+class SweepRun:
+    path: Path
+    total: int
+    computed: int
+    complete: bool
+    seconds: float
+
+
+def describe(model: Model, job: engine.Job, axes: list[Axis], evaluator_columns: list[str]) -> dict[str, Any]:
+    """The sidecar: what produced the table (``--resume`` insists on the same)."""
+    units = {c: model.unit(c) for c in evaluator_columns if c in model.graph.nodes and model.unit(c)}
+    try:
+        version = metadata.version("bevgraph")
+    except metadata.PackageNotFoundError:
+        version = "unknown"
+    digest = hashlib.sha256((job.model_text or "").encode()).hexdigest()[:16]
+    return {"bevgraph": version, "model": model.name, "model_digest": digest, "profile": model.profile,
+            "sets": dict(job.sets), "grid": {a.name: list(a.values) for a in axes},
+            "inputs": [a.name for a in axes], "units": units, "skip_infeasible": job.skip_infeasible,
+            "designs": grid_size(axes)}
+
+
+def run_sweep(model: Model, job: engine.Job, axes: list[Axis], out: str | Path, *, workers: int,
+              scheduler: str | None = None, resume: bool = False, overwrite: bool = False,
+              progress_stream=None) -> SweepRun:
+    """Evaluate every design of the grid not yet in ``out``; rows are appended as batches finish."""
+    if job.skip_infeasible and model.profile == "legacy":
+        raise InputError("--skip-infeasible is not for legacy sweeps: they reproduce the whole legacy table")
+    evaluator = engine.DesignEvaluator(model, job.skip_infeasible)
+    columns = evaluator.columns([a.name for a in axes])
+    recorder = CsvRecorder(out, columns, describe(model, job, axes, columns), resume=resume, overwrite=overwrite)
+    total = grid_size(axes)
+    todo = [(i, v) for i, v in designs(axes) if i not in recorder.done]
+    batches = plan_batches(model, axes, todo, workers)
+    progress = engine.Progress(len(todo), "sweep", progress_stream)
+    complete = False
+    try:
+        with contextlib.closing(engine.run(job, batches, workers, scheduler)) as results:
+            for rows in results:
+                recorder.write(rows)
+                progress.update(len(rows))
+    finally:
+        progress.close()
+        complete = recorder.close(total)
+    return SweepRun(recorder.path, total, len(todo), complete, progress.elapsed)

@@ -1,0 +1,120 @@
+"""Side-view layout requirements of the problem statement (corrected profile).
+
+The legacy study never computed these (legacy-static-lateral.md §13). The ramp angles use the
+tyre-tangent construction: a ramp touching the tyre and the lowest body point (the ground
+clearance line) at the bumper or at mid-wheelbase.
+"""
+from __future__ import annotations
+
+import math
+
+from ..node import node
+
+
+def ramp_angle(run: float, clearance: float, tyre_radius: float) -> float:
+    """Angle [deg] of a ramp through a body point ``run`` [m] ahead of the wheel centre at
+    height ``clearance`` [m], tangent to the tyre of ``tyre_radius`` [m] standing on the ground."""
+    d = math.hypot(run, tyre_radius - clearance)
+    if d <= tyre_radius:  # the body point is inside the tyre's reach: any ramp touches the tyre first
+        return 90.0
+    return math.degrees(math.asin(tyre_radius / d) - math.atan2(tyre_radius - clearance, run))
+
+
+_GEOMETRY = {"ground_clearance": "m", "tyre_diameter": "m"}
+
+
+@node("deg", profile="corrected", inputs={**_GEOMETRY, "front_overhang": "m"}, eq="tyre-tangent ramp to the front overhang at H156")
+def approach_angle(front_overhang, ground_clearance, tyre_diameter):
+    """Approach angle."""
+    return ramp_angle(front_overhang, ground_clearance, tyre_diameter / 2)
+
+
+@node("deg", profile="corrected", inputs={**_GEOMETRY, "rear_overhang": "m"}, eq="tyre-tangent ramp to the rear overhang at H156")
+def departure_angle(rear_overhang, ground_clearance, tyre_diameter):
+    """Departure angle."""
+    return ramp_angle(rear_overhang, ground_clearance, tyre_diameter / 2)
+
+
+@node("deg", profile="corrected", inputs={**_GEOMETRY, "wheelbase": "m"}, eq="2 × tyre-tangent ramp to mid-wheelbase at H156")
+def breakover_angle(wheelbase, ground_clearance, tyre_diameter):
+    """Ramp breakover angle."""
+    return 2 * ramp_angle(wheelbase / 2, ground_clearance, tyre_diameter / 2)
+
+
+@node("deg", profile="corrected", tags=("margin",), inputs={"approach_angle": "deg", "min_ramp_angle": "deg"},
+      eq="approach − 12°")
+def approach_angle_margin(approach_angle, min_ramp_angle):
+    """How far the approach angle exceeds its 12° minimum."""
+    return approach_angle - min_ramp_angle
+
+
+@node(None, profile="corrected", tags=("check",), inputs={"approach_angle_margin": "deg"}, eq="≥ 12°")
+def approach_angle_ok(approach_angle_margin):
+    """Approach angle at least 12°."""
+    return bool(approach_angle_margin >= 0)
+
+
+@node("deg", profile="corrected", tags=("margin",), inputs={"departure_angle": "deg", "min_ramp_angle": "deg"},
+      eq="departure − 12°")
+def departure_angle_margin(departure_angle, min_ramp_angle):
+    """How far the departure angle exceeds its 12° minimum."""
+    return departure_angle - min_ramp_angle
+
+
+@node(None, profile="corrected", tags=("check",), inputs={"departure_angle_margin": "deg"}, eq="≥ 12°")
+def departure_angle_ok(departure_angle_margin):
+    """Departure angle at least 12°."""
+    return bool(departure_angle_margin >= 0)
+
+
+@node("deg", profile="corrected", tags=("margin",), inputs={"breakover_angle": "deg", "min_breakover_angle": "deg"},
+      eq="breakover − 10°")
+def breakover_angle_margin(breakover_angle, min_breakover_angle):
+    """How far the ramp breakover angle exceeds its 10° minimum."""
+    return breakover_angle - min_breakover_angle
+
+
+@node(None, profile="corrected", tags=("check",), inputs={"breakover_angle_margin": "deg"}, eq="≥ 10°")
+def breakover_angle_ok(breakover_angle_margin):
+    """Ramp breakover angle at least 10°."""
+    return bool(breakover_angle_margin >= 0)
+
+
+@node("mm", profile="corrected", tags=("margin",), inputs={"ground_clearance": "mm", "min_ground_clearance": "mm"},
+      eq="H156 − 130 mm")
+def ground_clearance_margin(ground_clearance, min_ground_clearance):
+    """Ground clearance to spare. H156 is the laden value: the design mass already carries four
+    occupants and the cargo (the vehicle at GVWR)."""
+    return ground_clearance - min_ground_clearance
+
+
+@node(None, profile="corrected", tags=("check",), inputs={"ground_clearance_margin": "mm"}, eq="H156 ≥ 130 mm at GVWR")
+def ground_clearance_ok(ground_clearance_margin):
+    """Ground clearance at least 130 mm fully laden."""
+    return bool(ground_clearance_margin >= 0)
+
+
+@node("mm", profile="corrected", tags=("margin",), inputs={"wheelbase": "mm", "required_wheelbase": "mm"},
+      eq="0.5 mm − |L101 − 2700 mm|")
+def wheelbase_margin(wheelbase, required_wheelbase):
+    """How close the wheelbase is to the fixed 2700 mm (positive within half a millimetre)."""
+    return 0.5 - abs(wheelbase - required_wheelbase)
+
+
+@node(None, profile="corrected", tags=("check",), inputs={"wheelbase_margin": "mm"}, eq="L101 = 2700 mm")
+def wheelbase_ok(wheelbase_margin):
+    """Wheelbase as the problem fixes it."""
+    return bool(wheelbase_margin >= 0)
+
+
+@node("", profile="corrected", tags=("margin",), inputs={"cargo_mass": "kg", "required_cargo_mass": "kg",
+      "cargo_space": "m**3", "cargo_volume": "m**3"}, eq="min(m_c / 28 kg, V / 0.30 m³) − 1")
+def cargo_margin(cargo_mass, required_cargo_mass, cargo_space, cargo_volume):
+    """Relative cargo capacity to spare (mass and volume, the tighter one)."""
+    return min(cargo_mass / required_cargo_mass, cargo_space / cargo_volume) - 1.0
+
+
+@node(None, profile="corrected", tags=("check",), eq="28 kg and 0.30 m³")
+def cargo_ok(cargo_margin):
+    """Carries 28 kg and 0.30 m³ of cargo."""
+    return bool(cargo_margin >= 0)
