@@ -6,7 +6,6 @@ from pathlib import Path
 
 import click
 
-from ..errors import InputError
 
 
 def _sets(pairs: tuple[str, ...]) -> dict[str, str]:
@@ -105,4 +104,3 @@ def _print_summary(path: Path, top: int, by):
     click.echo(summarize(_read(path), read_meta(path), top=top, by=by))
 
 
-__all__ = ["register", "InputError"]

@@ -35,7 +35,7 @@ SEGMENT_END, BATTERY_EMPTY, STOP_TIME, SPEED_REACHED, NON_FINITE = range(5)
 
 # ode3 tableau, written as Simulink's rt_ODE3 applies it (h * B[i][j])
 _B10, _B21, _B30, _B31, _B32 = 1.0 / 2.0, 3.0 / 4.0, 2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0
-_LOAD_ITERATIONS = 60  # fixed-point iterations for the instant load transfer (contraction <= 0.3)
+_REGIME_PASSES = 8  # bound on the regime updates of the instant load transfer
 _EVENT_ITERATIONS = 60  # regula falsi iterations locating the arrival at the cut-off speed
 
 
@@ -108,6 +108,37 @@ def _acceleration(p, d1, d2, a_load, moving, drag):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _regime(force, limit):
+    """+1 / -1 where the traction limit clips the axle force, 0 where it passes."""
+    return 1.0 if force > limit else (-1.0 if force < -limit else 0.0)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _instant_acceleration(p, d1, d2, moving, drag, guess):
+    """Solve a = acceleration(a), the loads following the current acceleration (C 9).
+
+    With the clipping regime of each axle fixed the equation is linear in a; solve it, and
+    repeat if the regimes at the solution differ (a monotone piecewise-linear root, so this
+    settles in one or two passes).
+    """
+    z1, z2 = normal_loads(p, 0.0)
+    k = p[M_H] / p[WHEELBASE]  # load transfer per unit acceleration [kg]
+    mu = p[MU]
+    resist = (p[ROLL] * (z1 + z2) if moving else 0.0) + drag + p[GRADE_FORCE]
+    s1, s2 = _regime(d1, mu * (z1 - k * guess)), _regime(d2, mu * (z2 + k * guess))
+    a = guess
+    for _ in range(_REGIME_PASSES):
+        f1 = s1 * mu * z1 if s1 != 0.0 else d1
+        f2 = s2 * mu * z2 if s2 != 0.0 else d2
+        a = (f1 + f2 - resist) * p[MASS_EFF_INV] / (1.0 - mu * k * (s2 - s1) * p[MASS_EFF_INV])
+        n1, n2 = _regime(d1, mu * (z1 - k * a)), _regime(d2, mu * (z2 + k * a))
+        if n1 == s1 and n2 == s2:
+            break
+        s1, s2 = n1, n2
+    return a
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def drive_for_force(target, limit_front, limit_rear, front_on, rear_on):
     """Smallest drive force per driven axle [N] whose traction-clipped sum is target.
 
@@ -153,15 +184,8 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     d1 = brake + p[FRONT_ON] * drive
     d2 = brake + p[REAR_ON] * drive
     drag = p[DRAG] * v * v
-    a = _acceleration(p, d1, d2, a_del, v > 0.0, drag)
     if corrected:
-        # weight transfer from the current acceleration (the algebraic loop the Unit Delay
-        # breaks): a -> acceleration(a) is a contraction (slope <= 2 mu h_cg / (1.1 L))
-        for _ in range(_LOAD_ITERATIONS):
-            a_next = _acceleration(p, d1, d2, a, v > 0.0, drag)
-            if a_next == a:
-                break
-            a = a_next
+        a = _instant_acceleration(p, d1, d2, v > 0.0, drag, a_del)
         if at_limit and a > 0.0:
             # held at the cut-off: the torque that balances the road load (static loads, a = 0)
             fz1, fz2 = normal_loads(p, 0.0)
@@ -169,6 +193,8 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
             torque = drive_for_force(resist, p[MU] * fz1, p[MU] * fz2, p[FRONT_ON] != 0.0,
                                      p[REAR_ON] != 0.0) / p[DRIVE_GAIN]
             a = 0.0
+    else:
+        a = _acceleration(p, d1, d2, a_del, v > 0.0, drag)  # loads from the Unit Delay
     eta = efficiency(map_t, map_w, table, torque, omega)
     # zero torque draws no power, whatever the map says there (motor C has eta < 0 at T = 0)
     power = p[MOTOR_COUNT] * omega * torque / eta if torque != 0.0 else 0.0
@@ -186,14 +212,15 @@ def _step(p, motor, cyc_t, cyc_v, t, y, dt, a_del, governed, w, y_out):
     """
     f, yst = w[:3], w[3]
     out = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    ts = t
+    yst[:] = y
     for stage in range(3):
-        ts, c = t, 0.0
         if stage > 0:
             c = _B10 if stage == 1 else _B21
             ts = t + dt * c
-        hb = dt * c
-        for n in range(4):
-            yst[n] = y[n] + f[stage - 1, n] * hb if stage > 0 else y[n]
+            hb = dt * c
+            for n in range(4):
+                yst[n] = y[n] + f[stage - 1, n] * hb
         v, a, f[stage, 0], f[stage, 1], f[stage, 3], omega, torque, eta = evaluate(
             p, motor, cyc_t, cyc_v, ts, yst[0], yst[1], a_del, governed)
         f[stage, 2] = v

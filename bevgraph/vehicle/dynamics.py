@@ -29,28 +29,26 @@ _BICYCLE_UNITS = {"mass": "kg", "yaw_inertia": "kg*m**2", "cg_a": "m", "cg_b": "
                   "aligning_stiffness_front": "N*m/deg", "aligning_stiffness_rear": "N*m/deg"}
 
 
-def _bicycle(mass, yaw_inertia, cg_a, cg_b, cornering_stiffness_front, cornering_stiffness_rear,
-             aligning_stiffness_front, aligning_stiffness_rear, sign):
+@node("", name="aligning_moment_sign", profile="legacy", eq="+1: M_z = −2 C_mz α adds to the turn (Q10)")
+def aligning_moment_adds():
+    """The legacy tyre aligning moments push the yaw the same way as the lateral forces (Q10)."""
+    return 1.0
+
+
+@node("", name="aligning_moment_sign", profile="corrected", eq="−1: aligning moments resist the turn")
+def aligning_moment_resists():
+    """Aligning moments resist the turn, as a real tyre's do."""
+    return -1.0
+
+
+@node(None, inputs=_BICYCLE_UNITS, eq="2-DOF bicycle model, linear tyres in slip [deg], exact atan slips")
+def bicycle_model(mass, yaw_inertia, cg_a, cg_b, cornering_stiffness_front, cornering_stiffness_rear,
+                  aligning_stiffness_front, aligning_stiffness_rear, aligning_moment_sign):
+    """Parameters of the skidpad's bicycle model."""
     return lateral.BicycleModel(mass=mass, yaw_inertia=yaw_inertia, cg_a=cg_a, cg_b=cg_b,
                                 cornering_front=cornering_stiffness_front, cornering_rear=cornering_stiffness_rear,
                                 aligning_front=aligning_stiffness_front, aligning_rear=aligning_stiffness_rear,
-                                aligning_sign=sign)
-
-
-@node(None, name="bicycle_model", profile="legacy", inputs=_BICYCLE_UNITS, eq="aligning moments add to the turn (Q10)")
-def bicycle_model_legacy(mass, yaw_inertia, cg_a, cg_b, cornering_stiffness_front, cornering_stiffness_rear,
-                         aligning_stiffness_front, aligning_stiffness_rear):
-    """2-DOF bicycle model with the legacy aligning-moment sign, which adds yaw moment (Q10)."""
-    return _bicycle(mass, yaw_inertia, cg_a, cg_b, cornering_stiffness_front, cornering_stiffness_rear,
-                    aligning_stiffness_front, aligning_stiffness_rear, +1.0)
-
-
-@node(None, name="bicycle_model", profile="corrected", inputs=_BICYCLE_UNITS, eq="aligning moments resist the turn")
-def bicycle_model_corrected(mass, yaw_inertia, cg_a, cg_b, cornering_stiffness_front, cornering_stiffness_rear,
-                            aligning_stiffness_front, aligning_stiffness_rear):
-    """2-DOF bicycle model with aligning moments resisting the turn."""
-    return _bicycle(mass, yaw_inertia, cg_a, cg_b, cornering_stiffness_front, cornering_stiffness_rear,
-                    aligning_stiffness_front, aligning_stiffness_rear, -1.0)
+                                aligning_sign=aligning_moment_sign)
 
 
 @node(None, name="skidpad_run", profile="legacy", expensive=True,

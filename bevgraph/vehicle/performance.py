@@ -21,10 +21,25 @@ _PLANT_UNITS = {
     "battery_capacity": "J", "gravity": "m/s**2", "driver_kp": "s/m", "driver_ki": "1/m"}
 
 
-def _plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter, vehicle_width, vehicle_height,
-           drag_coefficient, air_density, rolling_coefficient, friction_coefficient, brake_gain,
-           driveline_efficiency, drive_ratio, motor_count, battery_capacity, useful_capacity,
-           rotating_mass_factor, gravity, driver_kp, driver_ki, grade_force_with_g):
+@node(None, name="grade_force_includes_g", profile="legacy", eq="F_grade = m · sin θ")
+def grade_force_without_g():
+    """The legacy grade block, labelled m·g·sin θ, multiplies sin θ by the mass only (L4.5):
+    the 12 % slope test then checks the PI driver, not the car. Kept in legacy."""
+    return False
+
+
+@node(None, name="grade_force_includes_g", profile="corrected", eq="F_grade = m · g · sin θ")
+def grade_force_with_g():
+    """The grade force includes g (corrected.md 8)."""
+    return True
+
+
+@node(None, inputs=_PLANT_UNITS, eq="frontal area W103 · H101; driven axles and n_ax from the configuration")
+def longitudinal_plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter, vehicle_width,
+                       vehicle_height, drag_coefficient, air_density, rolling_coefficient, friction_coefficient,
+                       brake_gain, driveline_efficiency, drive_ratio, motor_count, battery_capacity, useful_capacity,
+                       rotating_mass_factor, gravity, driver_kp, driver_ki, grade_force_includes_g):
+    """The plant of the longitudinal runs: masses, CG, road loads, driveline, battery, driver."""
     front, rear, per_axle = DRIVELINE[configuration]
     return sim.Vehicle(
         mass=mass, cg_a=cg_a, cg_b=cg_b, cg_height=cg_height, wheelbase=wheelbase, tyre_radius=tyre_diameter / 2,
@@ -33,32 +48,7 @@ def _plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter,
         driveline_efficiency=driveline_efficiency, drive_ratio=drive_ratio, motors_per_axle=per_axle,
         motor_count=int(motor_count), front_driven=front, rear_driven=rear, battery_energy=battery_capacity,
         useful_fraction=useful_capacity, rotating_mass_factor=rotating_mass_factor, g=gravity,
-        kp=driver_kp, ki=driver_ki, grade_force_with_g=grade_force_with_g)
-
-
-@node(None, name="longitudinal_plant", profile="legacy", inputs=_PLANT_UNITS, eq="frontal area W103·H101, grade force m·sin θ (no g)")
-def longitudinal_plant_legacy(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter, vehicle_width,
-                              vehicle_height, drag_coefficient, air_density, rolling_coefficient, friction_coefficient,
-                              brake_gain, driveline_efficiency, drive_ratio, motor_count, battery_capacity,
-                              useful_capacity, rotating_mass_factor, gravity, driver_kp, driver_ki):
-    """Plant of the legacy Simulink models; its grade block multiplies sin θ by the mass only (L4.5)."""
-    return _plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter, vehicle_width, vehicle_height,
-                  drag_coefficient, air_density, rolling_coefficient, friction_coefficient, brake_gain,
-                  driveline_efficiency, drive_ratio, motor_count, battery_capacity, useful_capacity,
-                  rotating_mass_factor, gravity, driver_kp, driver_ki, grade_force_with_g=False)
-
-
-@node(None, name="longitudinal_plant", profile="corrected", inputs=_PLANT_UNITS, eq="grade force m·g·sin θ")
-def longitudinal_plant_corrected(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter, vehicle_width,
-                                 vehicle_height, drag_coefficient, air_density, rolling_coefficient,
-                                 friction_coefficient, brake_gain, driveline_efficiency, drive_ratio, motor_count,
-                                 battery_capacity, useful_capacity, rotating_mass_factor, gravity, driver_kp,
-                                 driver_ki):
-    """Plant of the longitudinal runs with the grade force including g (corrected.md 8)."""
-    return _plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter, vehicle_width, vehicle_height,
-                  drag_coefficient, air_density, rolling_coefficient, friction_coefficient, brake_gain,
-                  driveline_efficiency, drive_ratio, motor_count, battery_capacity, useful_capacity,
-                  rotating_mass_factor, gravity, driver_kp, driver_ki, grade_force_with_g=True)
+        kp=driver_kp, ki=driver_ki, grade_force_with_g=grade_force_includes_g)
 
 
 # -- the expensive runs
