@@ -12,7 +12,14 @@ import pint
 
 from .errors import UnitError
 
-ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+def _registry() -> pint.UnitRegistry:
+    try:  # pint's own definition cache: start-up 30 ms instead of 180 ms
+        return pint.UnitRegistry(autoconvert_offset_to_baseunit=True, cache_folder=":auto:")
+    except OSError:  # an unwritable cache folder only costs time
+        return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+
+
+ureg = _registry()
 ureg.define("USD = [currency] = dollar")
 ureg.define("vehicle = [] = vehicles")
 # the study's g (9.81, not the standard 9.80665), so that kus in deg/g is exactly 9.81 x deg/(m/s^2)
