@@ -2,47 +2,57 @@
 
 Pure numeric (SI floats, numpy arrays, :class:`~bevgraph.data.MotorMap` /
 :class:`~bevgraph.data.DriveCycle`). Spec: ``legacy-longitudinal.md`` (L) and
-``corrected.md`` (C) items 8-12.
+``corrected.md`` (C) items 8-12. One numba ode3 kernel (``_longitudinal_kernels``) runs
+every simulation.
 
 Input
-    :class:`Vehicle`: the plant parameters (mass, CG, driveline, battery energy in J, driver
-    gains, the grade-force variant).
+    :class:`Vehicle`: the plant (mass, CG, road loads, driveline, battery energy [J], driver
+    gains, and the grade-force variant ``grade_force_with_g``, False for the legacy profile).
 
-Legacy profile: the three Simulink models, reproduced step for step (fixed-step ode3, L §2-7)
+Legacy profile: the three Simulink models, step for step (fixed-step ode3, L §2-7)
     ``legacy_max_run(vehicle, motor, time_step) -> MaxRun``: full throttle until the battery
-    is empty or 10 000 s; ``top_speed`` = largest speed at a major step, ``accel_0_100`` = time
-    of the first major step at/above 100 km/h, or the 1 s placeholder.
+    is empty or 10 000 s; ``top_speed`` = largest speed at a major step [m/s], ``accel_0_100`` =
+    time of the first major step at/above 100 km/h, or the 1 s placeholder.
 
-    ``legacy_range_run(vehicle, motor, cycle, time_step) -> RangeRun``: PI driver (no
-    anti-windup) on the repeated cycle until the first major step with no useful energy left.
+    ``legacy_range_run(vehicle, motor, cycle, time_step) -> RangeRun``: PI driver without
+    anti-windup on the repeated cycle; ``range`` = distance at the first major step with no
+    useful energy left [m].
 
     ``legacy_slope_run(vehicle, motor, time_step, grade=0.12, speed=30/3.6) -> SlopeRun``: PI
     driver at a constant speed on the grade for 1000 s; passes when |v - v_ref| < 1 mm/s.
 
 Corrected profile (C 8-12)
     ``top_speed(vehicle, motor) -> TopSpeed``: the lower of the cut-off speed and the first
-    root of traction-limited tractive force = road load.
+    root of traction-limited tractive force = road load (no simulation).
 
     ``accel_run(vehicle, motor) -> AccelRun``: interpolated 0-100 km/h crossing, ``inf`` if
     never reached.
 
-    ``range_run(vehicle, motor, cycle) -> RangeRun``: PI driver with anti-windup, instant
-    weight transfer, distance interpolated to the point where the useful energy is used.
+    ``range_run(vehicle, motor, cycle) -> RangeRun``: distance at which the useful energy is
+    used, interpolated between steps.
 
     ``slope_check(vehicle, motor) -> SlopeCheck`` and
-    ``continuous_torque_check(vehicle, motor, cycle) -> TorqueCheck``: steady-state and
-    RMS-over-a-lap checks against the continuous torque (0.7 x peak), with signed margins.
+    ``continuous_torque_check(vehicle, motor, cycle) -> TorqueCheck``: steady state on the
+    grade, and RMS torque over one lap, against the continuous torque (0.7 x peak), with
+    signed margins.
 
-Corrected runs use the same ode3 kernel with a fine step (``CORRECTED_TIME_STEP``); halving it
-moves 0-100 and range by well under 0.01 % (tested). Every run is bounded by its stop time and
-by ``max_steps`` simulated steps; a run cut by the step budget comes back with
-``stop_reason == "step_limit"`` and ``finished`` False. Invalid inputs and non-finite states
-raise :class:`SimulationError`.
+    The corrected simulations replace the legacy fixed-step constructs by their continuous-time
+    limits: weight transfer from the current acceleration (no Unit Delay), a PI integrator that
+    stops while the pedal command is saturated (C 10), and the torque cut-off as a speed limit
+    that holds the car at omega_max*r/i with the torque balancing the road load (the sliding
+    solution the legacy switch chatters around), the arrival located inside the step. They use
+    a fine fixed step, ``CORRECTED_TIME_STEP``: halving it moved 0-100 and range by < 0.002 %
+    on 36 designs (motors A-C, FWD1/RWD2/AWD4, drive ratio 1-10); the requirement is 0.01 %.
 
-Range runs use the cycle's periodicity: once the state (v, I, a_del) at a lap boundary repeats
-the previous boundary, the remaining whole laps are added in one jump (their energy and
-distance are the repeated lap's), and only the last lap(s) are simulated. A run whose state
-does not repeat (a car winding up its integrator) is simulated in full.
+Bounds: every run ends at its stop time and after at most ``max_steps`` simulated steps; a run
+cut by the step budget returns ``stop_reason == "step_limit"`` and ``finished`` False. Invalid
+inputs and non-finite states raise :class:`SimulationError`.
+
+Range runs use the cycle's periodicity: once the state that feeds back (v, I, a_del) at a lap
+boundary repeats the previous boundary, the whole laps left before the battery is empty are
+added in one jump (energy and distance of the repeated lap) and only the last lap is simulated,
+which reproduces the full run (tested to 1e-9). A run whose state does not repeat (a legacy car
+winding up its integrator) is simulated in full. The trace then holds the simulated laps only.
 """
 from __future__ import annotations
 
@@ -349,6 +359,8 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     whole laps that remain before the stop are added at once (energy and distance of the
     repeated lap); the run then continues step by step from the repeated state.
     """
+    if max_steps < 1:
+        raise SimulationError(f"max_steps must be >= 1, got {max_steps!r}")
     motor_arrays = _motor_arrays(motor)
     cyc_t, cyc_v = (cycle.time, cycle.speed) if cycle is not None else _NO_CYCLE
     s = _initial_state()
@@ -487,15 +499,15 @@ def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
 
 def accel_run(vehicle: Vehicle, motor: MotorMap, time_step: float = CORRECTED_TIME_STEP, *,
               stop_time: float = 10_000.0, max_steps: int = MAX_STEPS) -> AccelRun:
-    """Full throttle from rest to 100 km/h (C 9), instant weight transfer.
+    """Full throttle from rest to 100 km/h (C 9) with the corrected plant.
 
     accel_0_100 is the crossing time interpolated between major steps; inf when 100 km/h is
     above the top speed (then nothing is simulated: stop_reason "unreachable") or was not
     reached by stop_time [s] or before the battery was empty.
     """
-    p = _params(vehicle, motor, time_step, corrected=True, v_stop=KMH_100)
     if top_speed(vehicle, motor).speed <= KMH_100:
         return AccelRun(Trace.from_log(np.empty((_k.N_LOG, 0))), "unreachable", accel_0_100=math.inf)
+    p = _params(vehicle, motor, time_step, corrected=True, v_stop=KMH_100)
     out = _simulate(p, motor, None, _stop_step(stop_time, time_step), max_steps)
     t_mark = out.state[_k.T_MARK_INTERP]
     return AccelRun(out.trace, out.stop_reason, accel_0_100=math.inf if math.isnan(t_mark) else float(t_mark))
@@ -504,7 +516,8 @@ def accel_run(vehicle: Vehicle, motor: MotorMap, time_step: float = CORRECTED_TI
 def range_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: float = CORRECTED_TIME_STEP, *,
               stop_time: float = 5e7, periodic: bool = True, max_steps: int = MAX_STEPS) -> RangeRun:
     """Distance at which the useful energy is used over repeated laps (C 10), interpolated
-    between major steps; PI driver with anti-windup, instant weight transfer."""
+    between major steps; corrected plant (PI driver with anti-windup, instant weight transfer,
+    cut-off as a speed limit)."""
     p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True)
     return _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate=True)
 

@@ -1,0 +1,276 @@
+"""Longitudinal simulator: legacy golden values (legacy-longitudinal.md), corrected rules (corrected.md 8-12)."""
+import math
+
+import numpy as np
+import pytest
+
+from bevgraph.data import builtin_cycle, builtin_motor
+from bevgraph.solvers import longitudinal as lon
+from bevgraph.solvers.longitudinal import (
+    SimulationError, Vehicle, accel_run, continuous_torque_check, cutoff_speed, legacy_max_run,
+    legacy_range_run, legacy_slope_run, range_run, slope_check, top_speed,
+)
+
+KWH = 3.6e6
+CG_A = 1.4005437525221942
+LAYOUTS = {  # configuration: front_driven, rear_driven, motors_per_axle, motor_count
+    "FWD1": (True, False, 1, 1), "RWD1": (False, True, 1, 1), "RWD2": (False, True, 2, 2),
+    "AWD2": (True, True, 1, 2), "AWD4": (True, True, 2, 4),
+}
+
+
+def design(configuration="RWD2", drive_ratio=2.0, battery_kwh=40.0, mass=1539.8836992, cg_height=0.392863,
+           legacy=True):
+    """The legacy final design (L §8), with the design variables open."""
+    front, rear, per_axle, count = LAYOUTS[configuration]
+    return Vehicle(mass=mass, cg_a=CG_A, cg_b=2.7 - CG_A, cg_height=cg_height, wheelbase=2.7,
+                   tyre_radius=0.6597 / 2, frontal_area=1.42 * 1.82, drag_coefficient=0.27, air_density=1.26,
+                   rolling_coefficient=0.009, friction_coefficient=0.9, brake_gain=1e4,
+                   driveline_efficiency=0.9, drive_ratio=drive_ratio, motors_per_axle=per_axle,
+                   motor_count=count, front_driven=front, rear_driven=rear,
+                   battery_energy=battery_kwh * KWH, grade_force_with_g=not legacy)
+
+
+@pytest.fixture(scope="module")
+def motors():
+    return {name: builtin_motor(name) for name in "ABC"}
+
+
+@pytest.fixture(scope="module")
+def us06():
+    return builtin_cycle("us06")
+
+
+@pytest.fixture(scope="module")
+def final_legacy(motors, us06):
+    veh = design()
+    return (legacy_max_run(veh, motors["A"], 0.05), legacy_range_run(veh, motors["A"], us06, 0.05),
+            legacy_slope_run(veh, motors["A"], 0.05))
+
+
+# ------------------------------------------------------------------ legacy golden values
+
+def test_legacy_final_design_golden(final_legacy):
+    max_run, rng, slope = final_legacy
+    assert max_run.top_speed * 3.6 == pytest.approx(341.980649, rel=1e-6)  # published 341.98 km/h
+    assert max_run.accel_0_100 == pytest.approx(6.15, abs=1e-9)  # t_k of a major step
+    assert max_run.stop_reason == "battery" and max_run.stop_time == pytest.approx(297.9, abs=1e-9)
+    assert rng.range / 1000 == pytest.approx(162.616438, rel=1e-6)  # published 162.62 km
+    assert rng.stop_reason == "battery" and rng.finished
+    assert rng.lap_energy / KWH == pytest.approx(2.98943, rel=1e-6)
+    assert rng.lap_distance / 1000 == pytest.approx(12.8127, rel=1e-5)
+    assert slope.passed and slope.stop_reason == "stop_time" and slope.stop_time == pytest.approx(1000.0)
+    assert abs(slope.error) < 1e-12  # ~2e-15 m/s
+
+
+@pytest.mark.parametrize("time_step, top_kmh, accel, range_km", [(0.1, 341.9972, 6.20, 162.6103),
+                                                                 (0.01, 341.9660, 6.10, 162.6161)])
+def test_legacy_step_size_table(motors, us06, time_step, top_kmh, accel, range_km):
+    """L §10: the published sensitivity to the fixed step (printed to 4 decimals)."""
+    veh = design()
+    max_run = legacy_max_run(veh, motors["A"], time_step)
+    assert max_run.top_speed * 3.6 == pytest.approx(top_kmh, abs=5e-5)
+    assert max_run.accel_0_100 == pytest.approx(accel, abs=1e-9)
+    assert legacy_range_run(veh, motors["A"], us06, time_step).range / 1000 == pytest.approx(range_km, abs=5e-5)
+
+
+def test_legacy_insensitive_to_cg_height_digits(motors, us06, final_legacy):
+    veh = design(cg_height=0.3928625)
+    assert legacy_max_run(veh, motors["A"], 0.05).top_speed == pytest.approx(final_legacy[0].top_speed, rel=1e-9)
+    assert legacy_range_run(veh, motors["A"], us06, 0.05).range == pytest.approx(final_legacy[1].range, rel=1e-9)
+
+
+def test_legacy_stop_rules(final_legacy):
+    max_run, rng, _ = final_legacy
+    useful = 0.95 * 40 * KWH
+    for run in (max_run, rng):  # the first major step with no useful energy left
+        assert run.trace.energy[-2] < useful <= run.trace.energy[-1]
+    # top speed = largest logged speed; 0-100 = first logged step at/above 100 km/h
+    assert max_run.top_speed == max_run.trace.speed.max()
+    first = np.argmax(max_run.trace.speed >= 100 / 3.6)
+    assert max_run.accel_0_100 == max_run.trace.time[first]
+
+
+def test_legacy_range_energy_conservation(motors, us06):
+    """Integrated electrical power equals the energy drawn (full run, no lap jump)."""
+    veh = design(battery_kwh=10.0)
+    rng = legacy_range_run(veh, motors["A"], us06, 0.05, periodic=False)
+    tr = rng.trace
+    assert rng.laps_skipped == 0 and np.all(tr.power >= 0) and np.all(np.diff(tr.energy) >= 0)
+    assert np.trapezoid(tr.power, tr.time) == pytest.approx(tr.energy[-1], rel=2e-3)
+    assert rng.energy_used == tr.energy[-1]
+    assert rng.energy_per_km == pytest.approx(rng.energy_used / 3600 / (rng.range / 1000))
+    # electrical power = n_m * omega * T / eta at every logged step
+    moving = tr.motor_torque > 0
+    np.testing.assert_allclose(tr.power[moving], (2 * tr.motor_speed * tr.motor_torque / tr.efficiency)[moving],
+                               rtol=1e-12)
+
+
+@pytest.mark.parametrize("label, motor, kwargs, time_step", [
+    ("final design, h = 0.1", "A", {}, 0.1),
+    ("lags the trace, periodic large I", "B", dict(configuration="FWD1", drive_ratio=1.0, mass=1800.0), 0.1),
+    ("cut-off below the trace: winds up", "B", dict(configuration="FWD1", drive_ratio=10.0, battery_kwh=20.0), 0.1),
+])
+def test_legacy_lap_jump_matches_full_run(motors, us06, label, motor, kwargs, time_step):
+    veh = design(**kwargs)
+    fast = legacy_range_run(veh, motors[motor], us06, time_step)
+    full = legacy_range_run(veh, motors[motor], us06, time_step, periodic=False)
+    assert fast.range == pytest.approx(full.range, rel=1e-9)
+    assert fast.energy_used == pytest.approx(full.energy_used, rel=1e-9)
+    assert fast.end_time == pytest.approx(full.end_time, abs=1e-9)
+    if "winds up" in label:  # I never repeats: simulated in full, at the cut-off speed for good
+        assert fast.laps_skipped == 0 and math.isnan(fast.lap_energy)
+        assert fast.trace.speed[-1] == pytest.approx(cutoff_speed(veh, motors[motor]), rel=2e-2)
+    else:
+        assert fast.laps_skipped > 0
+        assert fast.lap_distance == pytest.approx(us06.distance, rel=1e-9)  # integral of e over a lap is 0
+
+
+def test_never_reaches_100_and_cutoff_limited(motors):
+    """B at DR 10 cuts off at 79.6 km/h: legacy 1 s placeholder and a sampled maximum above
+    the cut-off; corrected inf and exactly the cut-off speed."""
+    veh = design(configuration="FWD1", drive_ratio=10.0)
+    v_cut = cutoff_speed(veh, motors["B"])
+    legacy = legacy_max_run(veh, motors["B"], 0.1)
+    assert legacy.accel_0_100 == 1.0 and legacy.stop_reason == "stop_time"
+    assert v_cut < legacy.top_speed < v_cut * 1.02
+    corrected = top_speed(design(configuration="FWD1", drive_ratio=10.0, legacy=False), motors["B"])
+    assert corrected.speed == v_cut and corrected.limited_by == "cut-off"
+    run = accel_run(design(configuration="FWD1", drive_ratio=10.0, legacy=False), motors["B"])
+    assert run.accel_0_100 == math.inf and run.stop_reason == "unreachable"
+
+
+def test_final_design_is_cutoff_limited(motors, final_legacy):
+    veh = design(legacy=False)
+    v_cut = cutoff_speed(veh, motors["A"])
+    assert v_cut * 3.6 == pytest.approx(341.964, abs=1e-3)
+    assert final_legacy[0].top_speed > v_cut  # the chatter overshoot of the legacy max run
+    assert top_speed(veh, motors["A"]) == lon.TopSpeed(v_cut, v_cut, "cut-off")
+
+
+def test_drag_limited_top_speed_is_a_root(motors):
+    """A drag-limited design: the corrected root equals the legacy simulation (L §10)."""
+    veh = design(configuration="FWD1", drive_ratio=1.0, mass=1800.0)
+    legacy = legacy_max_run(veh, motors["B"], 0.05)
+    corrected = top_speed(design(configuration="FWD1", drive_ratio=1.0, mass=1800.0, legacy=False), motors["B"])
+    assert corrected.limited_by == "road load" and corrected.speed < corrected.cutoff_speed
+    assert corrected.speed == pytest.approx(legacy.top_speed, rel=1e-6)
+    p = lon._params(veh, motors["B"], 1.0)
+    surplus = lon._k.evaluate(p, lon._motor_arrays(motors["B"]), *lon._NO_CYCLE, 0.0, corrected.speed, 0.0, 0.0,
+                              False)[1]
+    assert abs(surplus) < 1e-9
+
+
+def test_awd_force_split(motors):
+    """AWD: both axles get the full n_ax * T * eta * i / r, each clipped at its own mu * Fz."""
+    motor = motors["A"]
+    r, eta, g, mass = 0.6597 / 2, 0.9, 9.81, 1539.8836992
+    for config, factor in (("RWD1", 1), ("AWD2", 2)):  # 765 N*m at DR 1: within traction
+        first = legacy_max_run(design(config, drive_ratio=1.0), motor, 0.05).trace.acceleration[0]
+        assert first == pytest.approx(factor * 765 * eta * 1.0 / r / (1.1 * mass), rel=1e-12)
+    # AWD4 at DR 3 saturates both axles: mu * (Fz1 + Fz2) = mu * m * g (a_del = 0 at the start)
+    first = legacy_max_run(design("AWD4", drive_ratio=3.0), motor, 0.05).trace.acceleration[0]
+    assert first == pytest.approx(0.9 * mass * g / (1.1 * mass), rel=1e-12)
+
+
+def test_weak_design_passes_legacy_slope_fails_corrected(motors):
+    kwargs = dict(configuration="FWD1", drive_ratio=1.0, mass=1800.0)
+    assert legacy_slope_run(design(**kwargs), motors["B"], 0.1).passed  # grade force without g
+    stalled = legacy_slope_run(design(**kwargs, legacy=False), motors["B"], 0.1)
+    assert not stalled.passed and stalled.trace.speed[-1] == 0.0
+    check = slope_check(design(**kwargs, legacy=False), motors["B"])
+    assert not check.ok and check.torque_margin < 0 < check.traction_margin
+    assert check.torque_limit == pytest.approx(0.7 * 300)
+
+
+def test_slope_check_final_design(motors):
+    veh = design(legacy=False)
+    check = slope_check(veh, motors["A"])
+    m, g, theta = veh.mass, 9.81, math.atan(0.12)
+    fz_rear = m * g * (math.sin(theta) * veh.cg_height + math.cos(theta) * veh.cg_a) / veh.wheelbase
+    road = 0.009 * m * g * math.cos(theta) + 0.5 * 0.27 * 1.42 * 1.82 * 1.26 * (30 / 3.6) ** 2
+    assert check.required_force == pytest.approx(road + m * g * math.sin(theta), rel=1e-12)
+    assert check.traction_limit == pytest.approx(0.9 * fz_rear, rel=1e-12)
+    assert check.required_torque == pytest.approx(check.required_force * veh.tyre_radius / (0.9 * 2 * 2), rel=1e-12)
+    assert check.ok and check.torque_limit == pytest.approx(0.7 * 765)
+
+
+def test_slope_check_awd_split():
+    """Equal drive force on both axles: half each until the lighter axle saturates."""
+    k = lon._k
+    assert k.drive_for_force(1000.0, 800.0, 900.0, True, True) == 500.0
+    assert k.drive_for_force(1700.0, 800.0, 1000.0, True, True) == 900.0  # 800 + 900
+    assert k.drive_for_force(5000.0, 800.0, 1000.0, True, True) == 1000.0  # beyond traction: capped
+    assert k.drive_for_force(700.0, 800.0, 1000.0, False, True) == 700.0
+
+
+def test_continuous_torque_check(motors, us06):
+    ok = continuous_torque_check(design(legacy=False), motors["A"], us06)
+    tr = ok.trace
+    assert tr.time[-1] == pytest.approx(600.0)
+    assert ok.ok and ok.margin == pytest.approx(ok.torque_limit - ok.rms_torque)
+    assert ok.rms_torque == pytest.approx(np.sqrt(np.mean(tr.motor_torque**2)), rel=1e-3)
+    weak = continuous_torque_check(design("FWD1", drive_ratio=1.0, mass=1800.0, legacy=False), motors["B"], us06)
+    assert not weak.ok and weak.margin < 0
+
+
+# ------------------------------------------------------------------ corrected profile
+
+@pytest.mark.parametrize("motor, kwargs", [("A", {}),
+                                           ("A", dict(configuration="AWD4", drive_ratio=10.0, battery_kwh=20.0))])
+def test_corrected_converges(motors, us06, motor, kwargs):
+    """Halving the step moves 0-100 and range by < 0.01 % (C 9), also for a car held at its
+    cut-off speed on the cycle; top speed has no step at all."""
+    veh = design(legacy=False, **kwargs)
+    h = lon.CORRECTED_TIME_STEP
+    runs = [(accel_run(veh, motors[motor], step), range_run(veh, motors[motor], us06, step)) for step in (h, h / 2)]
+    (acc1, rng1), (acc2, rng2) = runs
+    if math.isfinite(acc2.accel_0_100):
+        assert acc1.accel_0_100 == pytest.approx(acc2.accel_0_100, rel=1e-4)
+    assert rng1.range == pytest.approx(rng2.range, rel=1e-4)
+    assert rng1.stop_reason == "battery" and rng1.energy_used == pytest.approx(0.95 * veh.battery_energy)
+
+
+def test_corrected_final_design(motors, us06):
+    veh = design(legacy=False)
+    acc = accel_run(veh, motors["A"])
+    assert acc.stop_reason == "speed_reached" and 6.0 < acc.accel_0_100 < 6.15
+    # interpolated crossing between the last two logged steps
+    tr = acc.trace
+    assert tr.speed[-2] < 100 / 3.6 <= tr.speed[-1] and tr.time[-2] < acc.accel_0_100 <= tr.time[-1]
+    rng = range_run(veh, motors["A"], us06)
+    full = range_run(veh, motors["A"], us06, periodic=False)
+    assert rng.laps_skipped > 0 and rng.range == pytest.approx(full.range, rel=1e-9)
+    assert rng.range / 1000 == pytest.approx(162.6, rel=1e-3)
+
+
+def test_anti_windup_stops_flat_out(motors, us06):
+    """A car whose cut-off is below the trace: legacy winds up for good, corrected stays periodic."""
+    legacy = legacy_range_run(design("FWD1", drive_ratio=10.0, battery_kwh=20.0), motors["B"], us06, 0.1)
+    corrected = range_run(design("FWD1", drive_ratio=10.0, battery_kwh=20.0, legacy=False), motors["B"], us06)
+    assert math.isnan(legacy.lap_energy)
+    assert math.isfinite(corrected.lap_energy) and corrected.lap_distance < us06.distance
+    assert corrected.trace.speed.max() <= cutoff_speed(design("FWD1", drive_ratio=10.0), motors["B"])
+
+
+# ------------------------------------------------------------------ bounds and errors
+
+def test_step_budget_flags_unfinished(motors, us06):
+    run = legacy_range_run(design(), motors["A"], us06, 0.1, max_steps=1000)
+    assert not run.finished and run.stop_reason == "step_limit" and run.trace.time.size == 1000
+
+
+@pytest.mark.parametrize("time_step", [0.0, -0.1, math.nan])
+def test_bad_time_step(motors, time_step):
+    with pytest.raises(SimulationError):
+        legacy_max_run(design(), motors["A"], time_step)
+
+
+def test_bad_vehicle():
+    with pytest.raises(SimulationError):
+        design(mass=-1.0)
+
+
+def test_bad_step_budget(motors):
+    with pytest.raises(SimulationError):
+        legacy_max_run(design(), motors["A"], 0.05, max_steps=0)
