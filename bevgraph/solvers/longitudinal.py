@@ -546,14 +546,21 @@ def slope_check(vehicle: Vehicle, motor: MotorMap, *, grade: float = 0.12, speed
 
 def continuous_torque_check(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle,
                             time_step: float = CORRECTED_TIME_STEP, *,
-                            continuous_fraction: float = 0.7) -> TorqueCheck:
+                            continuous_fraction: float = 0.7, range_run: RangeRun | None = None) -> TorqueCheck:
     """RMS motor torque over one lap from rest (corrected driver, no battery stop) against
-    continuous_fraction x peak torque at the lap's RMS motor speed (C 12)."""
-    p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True,
-                battery_stop=False)
-    out = _simulate(p, motor, cycle, _stop_step(cycle.period, time_step), MAX_STEPS)
-    tr = out.trace
-    rms_torque = math.sqrt(np.trapezoid(tr.motor_torque**2, tr.time) / cycle.period)
-    rms_speed = math.sqrt(np.trapezoid(tr.motor_speed**2, tr.time) / cycle.period)
+    continuous_fraction x peak torque at the lap's RMS motor speed (C 12).
+
+    range_run: a corrected range run of the same vehicle on the same cycle; its first lap is
+    this lap whenever the battery lasts it, so its trace is reused instead of a second run.
+    """
+    tr = range_run.trace if range_run is not None else None
+    if tr is None or tr.time.size == 0 or tr.time[-1] < cycle.period or not np.isclose(tr.time[1] - tr.time[0], time_step):
+        p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True,
+                    battery_stop=False)
+        tr = _simulate(p, motor, cycle, _stop_step(cycle.period, time_step), MAX_STEPS).trace
+    lap = tr.time <= cycle.period * (1 + 1e-12)
+    time, torque, speed = tr.time[lap], tr.motor_torque[lap], tr.motor_speed[lap]
+    rms_torque = math.sqrt(np.trapezoid(torque**2, time) / cycle.period)
+    rms_speed = math.sqrt(np.trapezoid(speed**2, time) / cycle.period)
     limit = continuous_fraction * _k.peak_torque(motor.peak_speed, motor.peak_torque, rms_speed, motor.max_speed)
     return TorqueCheck(tr, rms_torque=rms_torque, rms_speed=rms_speed, torque_limit=limit, margin=limit - rms_torque)

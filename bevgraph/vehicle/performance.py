@@ -192,11 +192,11 @@ def slope_ok_steady_state(slope_run):
     return bool(slope_run.ok)
 
 
-@node(None, profile="corrected", expensive=True, eq="one lap from rest, corrected driver")
-def continuous_torque_run(longitudinal_plant, motor_map, cycle, continuous_torque_fraction):
+@node(None, profile="corrected", eq="RMS over the first lap of the range run (a lap from rest)")
+def continuous_torque_run(longitudinal_plant, motor_map, cycle, continuous_torque_fraction, range_run):
     """RMS motor torque and speed over one drive-cycle lap (corrected.md 12)."""
     return sim.continuous_torque_check(longitudinal_plant, motor_map, cycle,
-                                       continuous_fraction=continuous_torque_fraction)
+                                       continuous_fraction=continuous_torque_fraction, range_run=range_run)
 
 
 @node("N*m", profile="corrected", tags=("margin",), eq="0.7 · T_peak(ω_rms) − T_rms")
