@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import fields, is_dataclass
 from typing import Any, Iterable
 
 import numpy as np
@@ -24,7 +25,7 @@ def plain(value: Any) -> tuple[Any, str | None]:
         return value, None
     if isinstance(value, np.ndarray):
         return f"array of {value.size}", None
-    return repr(value), None
+    return summary(value, width=400), None
 
 
 def fmt_value(value: Any) -> str:
@@ -37,7 +38,28 @@ def fmt_value(value: Any) -> str:
         if v != 0 and (abs(v) >= 1e7 or abs(v) < 1e-4):
             return f"{v:.7g}"
         return f"{v:,.7g}" if abs(v) < 1e5 else f"{v:,.2f}"
-    return repr(value) if not isinstance(value, str) else value
+    if isinstance(value, str):
+        return value
+    return summary(value)
+
+
+def summary(value: Any, width: int = 100) -> str:
+    """One short line for a data node: a dataclass shows its scalar fields, arrays their size."""
+    if is_dataclass(value) and not isinstance(value, type):
+        words, numbers = [], []  # flags and reasons first: they say what happened
+        for f in fields(value):
+            v = getattr(value, f.name)
+            if isinstance(v, (float, np.floating, int)) and not isinstance(v, bool):
+                numbers.append(f"{f.name}={v:.6g}")
+            elif isinstance(v, (bool, str, np.bool_)) and v != "":
+                words.append(f"{f.name}={v}")
+        parts = words + numbers
+        text = f"{type(value).__name__}({', '.join(parts)})" if parts else repr(value)
+    elif isinstance(value, np.ndarray):
+        text = f"array{value.shape}"
+    else:
+        text = repr(value)
+    return text if len(text) <= width else text[:width - 3] + "..."
 
 
 def values_json(model_name: str, profile: str, rows: Iterable[tuple[str, Any, str | None]]) -> str:
@@ -75,11 +97,15 @@ def values_table(rows: list[tuple[str, Any, str | None]], descriptions: dict[str
             note = f"margin {fmt_value(mv)} {fmt_unit(mu)}".rstrip() + f"  {note}"
         cells.append((n, fmt_value(v), fmt_unit(u), note))
     wn = max((len(c[0]) for c in cells), default=4)
-    wv = max((len(c[1]) for c in cells), default=5)
+    wv = max((len(c[1]) for c in cells if len(c[1]) <= 24), default=5)
     wu = max((len(c[2]) for c in cells), default=4)
     lines = []
     for n, v, u, d in cells:
-        lines.append(f"{n:<{wn}}  {v:>{wv}}  {u:<{wu}}  {d}".rstrip())
+        if len(v) > 24:  # a data node's summary: on its own line, not widening the table
+            lines.append(f"{n:<{wn}}  {'':>{wv}}  {u:<{wu}}  {d}".rstrip())
+            lines.append(f"    {v}")
+        else:
+            lines.append(f"{n:<{wn}}  {v:>{wv}}  {u:<{wu}}  {d}".rstrip())
     return "\n".join(lines)
 
 
