@@ -69,8 +69,10 @@ def eval_cmd(nodes, model, profile, sets, no_cache, fmt):
         failed = [n for n in checks if not m.value(n)]
         if checks:
             verdict = f"FAILS {len(failed)} of {len(checks)} requirement checks: {', '.join(failed)}" if failed \
-                else f"meets all {len(checks)} requirement checks"
+                else f"passes all {len(checks)} requirement checks it evaluates"
             click.echo(f"\n{m.name} [{m.profile}] {verdict}")
+            if m.not_checked():
+                click.echo(f"not checked under {m.profile}: {'; '.join(m.not_checked())}")
 
 
 @cli.command()

@@ -35,6 +35,7 @@ class ModelFile:
     description: str = ""
     profile: str | None = None
     outputs: list[str] = field(default_factory=list)
+    not_checked: list[str] = field(default_factory=list)
     values: dict[str, Any] = field(default_factory=dict)
     sweep: dict[str, Any] = field(default_factory=dict)
 
@@ -70,8 +71,12 @@ def read_model_file(path: str | Path) -> ModelFile:
     outputs = head.get("outputs", [])
     if not (isinstance(outputs, list) and all(isinstance(o, str) for o in outputs)):
         raise ModelFileError(f"{path}: [model] outputs must be a list of node names")
+    not_checked = head.get("not_checked", [])
+    if not (isinstance(not_checked, list) and all(isinstance(o, str) for o in not_checked)):
+        raise ModelFileError(f"{path}: [model] not_checked must be a list of requirement names")
     return ModelFile(path=path, name=str(head.get("name", path.stem)), description=str(head.get("description", "")),
-                     profile=head.get("profile"), outputs=outputs, values=values, sweep=doc.get("sweep", {}))
+                     profile=head.get("profile"), outputs=outputs, not_checked=not_checked, values=values,
+                     sweep=doc.get("sweep", {}))
 
 
 def profile_names() -> list[str]:
@@ -79,12 +84,12 @@ def profile_names() -> list[str]:
 
 
 @lru_cache(maxsize=None)
-def profile_values(profile: str) -> dict[str, Any]:
+def read_profile(profile: str) -> ModelFile:
     path = MODELS_DIR / "profiles" / f"{profile}.toml"
     if not path.is_file():
         raise ModelFileError(f"unknown profile {profile!r}{closest(profile, profile_names())}; "
                              f"choose one of {', '.join(profile_names())}")
-    return read_model_file(path).values
+    return read_model_file(path)
 
 
 @lru_cache(maxsize=None)
@@ -98,8 +103,8 @@ def _source_version(files: tuple[Path, ...]) -> str:
 class Model:
     """One design under one profile: the library's main object (same verbs as the CLI)."""
 
-    def __init__(self, graph: Graph, spec: ModelFile, session: Session):
-        self.graph, self.spec, self.session = graph, spec, session
+    def __init__(self, graph: Graph, spec: ModelFile, session: Session, profile_spec: ModelFile):
+        self.graph, self.spec, self.session, self.profile_spec = graph, spec, session, profile_spec
 
     @property
     def profile(self) -> str:
@@ -151,6 +156,10 @@ class Model:
                 out.append(n)
         return out
 
+    def not_checked(self) -> list[str]:
+        """Requirements this profile does not evaluate (from its profile file)."""
+        return list(self.profile_spec.not_checked)
+
     def _is_costly(self, name: str) -> bool:
         """Whether a node needs an expensive node (cheap checks are listed, and run, first)."""
         nodes = self.graph.nodes
@@ -176,7 +185,7 @@ def load(path: str | Path | None = None, profile: str | None = None, *,
     else:
         spec = read_model_file(path)
     profile = profile or spec.profile or "corrected"
-    layers = profile_values(profile)  # validates the profile name
+    profile_spec = read_profile(profile)  # validates the profile name
     graph = build_graph(nodes, profile)
     if cache is True:
         store = ResultCache(default_cache_dir())
@@ -186,9 +195,9 @@ def load(path: str | Path | None = None, profile: str | None = None, *,
         store = cache
     code_files = tuple(sorted(PACKAGE_DIR.rglob("*.py")))
     session = Session(graph, store, code_version=_source_version(code_files))
-    model = Model(graph, spec, session)
+    model = Model(graph, spec, session, profile_spec)
     where = spec.path.name if spec.path else "model file"
-    for origin, values in (("profile " + profile, layers), (where, spec.values)):
+    for origin, values in (("profile " + profile, profile_spec.values), (where, spec.values)):
         for name, raw in values.items():
             if not model._present(name):
                 raise ModelFileError(f"{origin}: unknown node {name!r}{closest(name, graph.names())}")

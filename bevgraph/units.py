@@ -84,7 +84,7 @@ def parse_quantity(text: str | float | int, unit: str) -> float:
     return value
 
 
-_DISPLAY = (("**2", "²"), ("**3", "³"), ("*", "·"), ("USD", "$"), ("gee", "g"), ("vehicle", "vehicles"))
+_DISPLAY = (("**2", "²"), ("**3", "³"), ("**4", "⁴"), ("*", "·"), ("USD", "$"), ("gee", "g"), ("vehicle", "vehicles"))
 
 
 @lru_cache(maxsize=None)

@@ -1,6 +1,7 @@
 """CLI commands of the exploration drivers (registered on the main ``bevgraph`` group)."""
 from __future__ import annotations
 
+import contextlib
 import signal
 from pathlib import Path
 
@@ -26,12 +27,21 @@ def _cache_dir(no_cache: bool):
     return None if no_cache else default_cache_dir()
 
 
-def _terminate_as_interrupt() -> None:
-    """SIGTERM stops a long run like Ctrl-C: workers are stopped, rows written so far kept."""
+@contextlib.contextmanager
+def _terminate_as_interrupt():
+    """While a long run goes, SIGTERM stops it like Ctrl-C: workers stopped, rows written so far kept."""
     def handler(signum, frame):
         raise KeyboardInterrupt
 
-    signal.signal(signal.SIGTERM, handler)
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def model_options(fn):
@@ -72,9 +82,9 @@ def register(group: click.Group) -> None:
         axes = build_axes(m, grids)
         job = engine.Job.create(model, m.profile, _sets(sets), _cache_dir(no_cache), skip_infeasible)
         out = Path(out or f"{m.name}-{m.profile}-sweep.csv")
-        _terminate_as_interrupt()
-        result = run_sweep(m, job, axes, out, workers=workers or engine.default_workers(), scheduler=scheduler,
-                           resume=resume, overwrite=overwrite)
+        with _terminate_as_interrupt():
+            result = run_sweep(m, job, axes, out, workers=workers or engine.default_workers(), scheduler=scheduler,
+                               resume=resume, overwrite=overwrite)
         frame = _read(out)
         feasible = int((frame["feasible"] == True).sum())  # noqa: E712
         click.echo(f"sweep: {result.total} designs in {out} ({result.computed} evaluated now in "
@@ -89,6 +99,161 @@ def register(group: click.Group) -> None:
     def summary(results, top, by):
         """The best feasible designs of a sweep, overall and per configuration and motor."""
         _print_summary(Path(results), top, list(by) or None)
+
+
+    @group.command("size-rail")
+    @model_options
+    @click.option("--width", default="40..150:5mm", show_default=True, help="Outer widths: START..STOP:STEP[UNIT].")
+    @click.option("--aspect", default="1..5:0.5", show_default=True, help="Height / width ratios: START..STOP:STEP.")
+    @click.option("--thickness", default="1..15:1mm", show_default=True, help="Wall thicknesses: START..STOP:STEP[UNIT].")
+    @click.option("--top", type=click.IntRange(min=1), default=10, show_default=True, help="How many passing sections to list.")
+    @click.option("--out", type=click.Path(dir_okay=False), help="Also write every section to this CSV.")
+    def size_rail(model, profile, sets, width, aspect, thickness, top, out):
+        """Frame-rail section search (stress < limit, deflection < limit, ranked by area) and the
+        continuous minimum-mass section."""
+        from .rail_sizing import minimum_mass_section, search, space_from_options
+        from .summary import text_table
+
+        m = _model(model, profile, sets)
+        space = space_from_options(width, aspect, thickness)
+        result = search(m, space, listed=top)
+        stress_lim, defl_lim = m["rail_stress_limit"], m["rail_deflection_limit"]
+        click.echo(f"{m.name} [{m.profile}]: {result.total} sections ({len(space.widths)} widths x {len(space.aspects)} "
+                   f"aspect ratios x {len(space.thicknesses)} thicknesses), {result.skipped} skipped (2t >= w); "
+                   f"searched in {result.seconds:.3f} s")
+        click.echo(f"  stress < {stress_lim:~P}: {result.stress_ok}")
+        click.echo(f"  and deflection < {defl_lim:~P}: {result.both_ok}")
+        table = result.table
+        passing = table[table["rail_stress_ok"] & table["rail_deflection_ok"]].head(top)
+        if passing.empty:
+            click.echo("no section meets both limits")
+            return
+        click.echo(f"\nlightest {len(passing)} sections meeting both (through the graph):")
+        click.echo(_section_table(m, passing.to_dict("records"), text_table))
+        starts = [tuple(float(r[s]) for s in ("rail_width", "rail_height", "rail_thickness")) for _, r in passing.head(5).iterrows()]
+        best = minimum_mass_section(m, space, starts)
+        click.echo("\ncontinuous minimum-mass section (SLSQP within the search bounds):")
+        if best.values:
+            w, h, t = best.section
+            click.echo(_section_table(m, [{"rail_width": w, "rail_height": h, "rail_thickness": t, **best.values}], text_table))
+        if not best.success:
+            click.echo(f"  {best.message}")
+        if out:
+            table.to_csv(out, index=False)
+            click.echo(f"\nwrote {len(table)} sections to {out}")
+
+    @group.command()
+    @model_options
+    @click.option("--configuration", "configurations", multiple=True, help="Configurations to consider (repeatable or comma list; default all).")
+    @click.option("--motor", "motors", multiple=True, help="Motors to consider (default A, B, C).")
+    @click.option("--battery", default="30..120kWh", show_default=True, help="Battery capacity bounds LO..HI[UNIT].")
+    @click.option("--drive-ratio", default="1..10", show_default=True, help="Drive ratio bounds LO..HI.")
+    @click.option("--rail-width", default="40..150mm", show_default=True, help="Rail width bounds.")
+    @click.option("--rail-aspect", default="1..5", show_default=True, help="Rail height / width bounds.")
+    @click.option("--rail-thickness", default="1..15mm", show_default=True, help="Rail wall thickness bounds.")
+    @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the screening sample.")
+    @click.option("--screen", type=click.IntRange(min=2, max=1024), default=16, show_default=True, help="Screening points per combination (rounded up to a power of 2).")
+    @click.option("--maxfev", type=click.IntRange(min=3, max=1000), default=40, show_default=True, help="Evaluations per refinement.")
+    @click.option("--out", type=click.Path(dir_okay=False), help="Also write every evaluated design to this CSV.")
+    @parallel_options
+    def optimize(model, profile, sets, configurations, motors, battery, drive_ratio, rail_width, rail_aspect,
+                 rail_thickness, seed, screen, maxfev, out, workers, scheduler, no_cache):
+        """Maximise profit subject to every requirement check, over configuration, motor, battery,
+        drive ratio and rail section."""
+        from . import engine
+        from .optimize import make_space, optimize as run_optimize
+        from .summary import text_table
+
+        m = _model(model, profile, sets)
+        split = lambda items: [v for item in items for v in item.split(",") if v.strip()]  # noqa: E731
+        space = make_space(m, split(configurations), split(motors) or ["A", "B", "C"], battery, drive_ratio,
+                           rail_width, rail_aspect, rail_thickness)
+        job = engine.Job.create(model, m.profile, _sets(sets), _cache_dir(no_cache))
+        with _terminate_as_interrupt():
+            res = run_optimize(m, job, space, seed=seed, screen=screen, maxfev=maxfev,
+                               workers=workers or engine.default_workers(), scheduler=scheduler)
+        click.echo(f"optimize {m.name} [{m.profile}] seed {seed}: {len(space.configurations) * len(space.motors)} "
+                   f"combinations, {res.screened} screened + {res.refined} refinement evaluations in {res.seconds:.1f} s")
+        click.echo("\nbest feasible design per configuration:")
+        rows = [r for r in res.per_configuration.values() if r is not None]
+        if rows:
+            click.echo(_design_table(m, rows, text_table))
+        for cfg, why in res.reasons.items():
+            click.echo(f"{cfg}: {why}")
+        if res.best is None:
+            click.echo("\nno feasible design found")
+        else:
+            b = res.best
+            click.echo(f"\nbest overall: {_describe(m, b)}: profit {_fmt(b['profit'], m.unit('profit'))}")
+            margins = [n for n in b if n in m.graph.nodes and "margin" in m.graph.nodes[n].tags and isinstance(b[n], float)]
+            width = max(map(len, margins), default=0)
+            click.echo("margins:\n" + "\n".join(f"  {n:<{width}}  {_fmt(b[n], m.unit(n))}" for n in margins))
+        leg = res.legacy
+        fails = [c for c in leg if c in m.graph.nodes and "check" in m.graph.nodes[c].tags and leg[c] is False]
+        verdict = "meets every check" if leg["feasible"] else f"fails {', '.join(fails) or leg['error']}"
+        click.echo(f"\nlegacy final design ({_describe(m, leg)}) under {m.profile}: profit "
+                   f"{_fmt(leg.get('profit'), m.unit('profit'))}, {verdict}")
+        if res.best is not None and isinstance(leg.get("profit"), float) and leg["profit"] > 0:
+            change = 100 * (res.best["profit"] / leg["profit"] - 1)
+            click.echo(f"the best feasible design's profit is {change:+.1f} % against the legacy design's"
+                       + ("" if leg["feasible"] else " (which does not meet the requirements)"))
+        if out:
+            res.rows.to_csv(out, index=False)
+            click.echo(f"wrote {len(res.rows)} evaluated designs to {out}")
+
+
+    @group.command()
+    @click.argument("results", type=click.Path(dir_okay=False))
+    @click.option("--x", "x", required=True, help="Column on the x axis.")
+    @click.option("--y", "y", required=True, help="Column on the y axis.")
+    @click.option("--hue", help="One colour per value of this column.")
+    @click.option("--facet", help="One panel per value of this column.")
+    @click.option("--where", multiple=True, metavar="NAME=VALUE", help="Only the designs with this value (repeatable).")
+    @click.option("--out", required=True, type=click.Path(dir_okay=False), help="Image file, e.g. profit.png.")
+    def plot(results, x, y, hue, facet, where, out):
+        """Plot a results table: feasible designs filled, infeasible hollow."""
+        from .plot import plot as draw
+        from .recorder import read_meta
+
+        path = Path(results)
+        written = draw(_read(path), read_meta(path), out, x, y, hue=hue, facet=facet, where=where)
+        click.echo(f"wrote {written}")
+
+
+def _fmt(value, unit) -> str:
+    from ..report import fmt_value
+    from ..units import fmt_unit
+
+    if value is None or (isinstance(value, float) and value != value):
+        return "not computed"
+    return f"{fmt_value(value)} {fmt_unit(unit)}".rstrip()
+
+
+def _describe(m, row) -> str:
+    return (f"{row['configuration']}, motor {row['motor']}, {_fmt(row['battery_capacity'], m.unit('battery_capacity'))}, "
+            f"drive ratio {row['drive_ratio']:.4g}, rail {row['rail_width']:.4g} x {row['rail_height']:.4g} x "
+            f"{row['rail_thickness']:.4g} mm")
+
+
+_DESIGN_SHOWN = ("profit", "cost", "range", "accel_0_100", "top_speed", "mass", "frame_mass", "rail_stress", "cg_ratio")
+
+
+def _design_table(m, rows, text_table) -> str:
+    from ..units import fmt_unit
+
+    cols = ["configuration", "motor", "battery_capacity", "drive_ratio", "rail_width", "rail_height", "rail_thickness",
+            *(c for c in _DESIGN_SHOWN if c in rows[0])]
+    heads = [f"{c} [{fmt_unit(m.unit(c))}]" if fmt_unit(m.unit(c)) else c for c in cols]
+    return text_table(heads, [[r.get(c) for c in cols] for r in rows])
+
+
+def _section_table(m, rows, text_table) -> str:
+    from ..units import fmt_unit
+
+    cols = ["rail_width", "rail_height", "rail_thickness", "rail_area", "frame_mass", "rail_stress", "rail_deflection",
+            "rail_stress_margin", "rail_deflection_margin"]
+    heads = [f"{c} [{fmt_unit(m.unit(c))}]" if fmt_unit(m.unit(c)) else c for c in cols]
+    return text_table(heads, [[float(r[c]) for c in cols] for r in rows])
 
 
 def _read(path: Path):

@@ -8,6 +8,7 @@ disk cache unless they are large (see :class:`SweepCache`). Engines take batches
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import math
 import multiprocessing
@@ -17,13 +18,14 @@ import tempfile
 import threading
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, fields, is_dataclass
 from pathlib import Path
-from typing import Any, Iterable, Iterator
+from typing import Any, Callable, Iterable, Iterator
 
 import numpy as np
 
-from ..cache import ResultCache
+from ..cache import ResultCache, cache_key
 from ..errors import BevgraphError, InputError
 from ..model import Model, load
 
@@ -33,6 +35,9 @@ DISK_ENTRY_LIMIT = 256 * 1024  # bytes of array data
 MEMORY_ENTRIES = 8
 STATUS_COLUMNS = ("feasible", "failed_check", "skipped", "error")
 CONNECT_TIMEOUT = 10.0  # [s] to reach a Dask scheduler
+ROW_VERSION = "1"  # of the cached result rows
+INTERNAL = "internal error"  # rows with a bug's error text are not cached
+_MISSING = object()
 
 
 def _array_bytes(value: Any, depth: int = 0) -> int:
@@ -93,6 +98,10 @@ class Job:
         return cls(text, name, profile, tuple(sorted(sets.items())),
                    None if cache_dir is None else str(Path(cache_dir).resolve()), skip_infeasible)
 
+    def identity(self) -> tuple:
+        """What defines the model besides the designs' values (for cached rows)."""
+        return (self.model_text or "", self.profile, self.sets)
+
     def load(self) -> Model:
         cache = SweepCache(None if self.cache_dir is None else Path(self.cache_dir))
         if self.model_text is None:
@@ -108,7 +117,8 @@ class Job:
         return load(path, self.profile, cache=cache, set=dict(self.sets))
 
 
-def _is_cheap(model: Model, name: str) -> bool:
+def is_cheap(model: Model, name: str) -> bool:
+    """No expensive node computes it or any of its ancestors."""
     g = model.graph
     return not g.nodes[name].expensive and not any(g.nodes[a].expensive for a in g.ancestors(name))
 
@@ -123,15 +133,21 @@ def plain_value(value: Any) -> Any:
 
 
 class DesignEvaluator:
-    """Evaluates designs on one model: cheap outputs first, errors kept in the row."""
+    """Evaluates designs on one model: cheap outputs first, errors kept in the row.
 
-    def __init__(self, model: Model, skip_infeasible: bool = False):
+    With ``identity`` (what else defines the model: file text, profile, fixed sets), finished
+    rows are kept in the model's result cache too, so a design evaluated before (by an
+    earlier sweep or optimiser run, or a resumed one) costs a lookup.
+    """
+
+    def __init__(self, model: Model, skip_infeasible: bool = False, identity: Any = None):
         self.model = model
         self.skip_infeasible = skip_infeasible
+        self.identity = identity
         outputs = model.outputs()
         tags = {n: model.graph.nodes[n].tags for n in outputs}
         self.outputs = outputs
-        self.cheap = [n for n in outputs if _is_cheap(model, n)]
+        self.cheap = [n for n in outputs if is_cheap(model, n)]
         self.costly = [n for n in outputs if n not in self.cheap]
         self.checks = [n for n in self.cheap + self.costly if "check" in tags[n]]
         self.current: dict[str, Any] = {}
@@ -144,15 +160,40 @@ class DesignEvaluator:
         head = str(exc).split(":", 1)[0].strip()
         return head if head in self.model.graph.nodes else name
 
+    def _row_key(self, values: dict[str, Any]) -> str | None:
+        cache = self.model.session.cache
+        if self.identity is None or cache is None:
+            return None
+        return cache_key("explore-row", f"{ROW_VERSION}:{self.model.session.code_version}", self.model.profile,
+                         {"identity": self.identity, "skip": self.skip_infeasible, "values": values})
+
     def evaluate(self, index: int, values: dict[str, Any]) -> dict[str, Any]:
+        key = self._row_key(values)
+        if key is not None:
+            hit, row = self.model.session.cache.get(key)
+            if hit:
+                return {"design": index, **row}
+        row = self._evaluate(index, values)
+        if key is not None and not row["error"].startswith(INTERNAL):
+            self.model.session.cache.put(key, {k: v for k, v in row.items() if k != "design"})
+        return row
+
+    def apply(self, values: dict[str, Any]) -> None:
+        """Set the values that differ from the session's (the rest of its values stay valid)."""
+        try:
+            self.model.set({k: v for k, v in values.items() if self.current.get(k, _MISSING) != v}, origin="sweep")
+        except BevgraphError:
+            self.current = {}  # the session may hold part of the change; set everything next time
+            raise
+        self.current.update(values)
+
+    def _evaluate(self, index: int, values: dict[str, Any]) -> dict[str, Any]:
         m, g = self.model, self.model.graph
         row: dict[str, Any] = {"design": index, **{k: plain_value(v) for k, v in values.items()}}
         error = ""
         try:
-            m.set({k: v for k, v in values.items() if self.current.get(k, _MISSING) != v}, origin="sweep")
-            self.current.update(values)
+            self.apply(values)
         except BevgraphError as exc:
-            self.current = {}  # the session may hold part of the change; set everything next time
             return {**row, "feasible": False, "failed_check": "", "skipped": True, "error": str(exc)}
         failed: set[str] = set()
 
@@ -168,7 +209,7 @@ class DesignEvaluator:
                     error = error or str(exc)
                 except Exception as exc:  # a bug must not kill a long sweep either; keep the text
                     failed.add(name)
-                    error = error or f"internal error in {name}: {type(exc).__name__}: {exc}"
+                    error = error or f"{INTERNAL} in {name}: {type(exc).__name__}: {exc}"
 
         compute(self.cheap)
         skipped = self.skip_infeasible and any(row.get(c) is False for c in self.checks if c in self.cheap)
@@ -180,7 +221,6 @@ class DesignEvaluator:
                 "skipped": skipped, "error": error}
 
 
-_MISSING = object()
 _local = threading.local()  # Dask may run tasks in threads: one evaluator per thread
 
 
@@ -191,7 +231,7 @@ def evaluator_for(job: Job) -> DesignEvaluator:
         cache = _local.evaluators = {}
     if job not in cache:
         cache.clear()  # one job at a time per worker; an old model is not reused
-        cache[job] = DesignEvaluator(job.load(), job.skip_infeasible)
+        cache[job] = DesignEvaluator(job.load(), job.skip_infeasible, identity=job.identity())
     return cache[job]
 
 
@@ -214,62 +254,102 @@ def _worker_init(parent: int) -> None:
     threading.Thread(target=watch, daemon=True).start()
 
 
-def run_inline(job: Job, batches: list[list]) -> Iterator[list[dict]]:
-    """In this process: one worker, no pool (``--workers 1``)."""
-    for batch in batches:
-        yield evaluate_batch(job, batch)
+class WorkerError(BevgraphError):
+    """The parallel engine itself failed (a worker process died, the cluster went away)."""
 
 
-def run_local(job: Job, batches: list[list], workers: int) -> Iterator[list[dict]]:
-    """Local worker processes; every batch is submitted at once, rows come back as they finish."""
-    if workers <= 1 or len(batches) <= 1:
-        yield from run_inline(job, batches)
-        return
-    methods = multiprocessing.get_all_start_methods()
-    context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(batches)), mp_context=context,
-                               initializer=_worker_init, initargs=(os.getpid(),))
-    finished = False
+class LocalEngine:
+    """Local worker processes (``workers`` > 1), or this process itself."""
+
+    def __init__(self, workers: int):
+        self.workers = max(1, workers)
+
+    def run(self, job: Any, batches: list[list], task: Callable = evaluate_batch) -> Iterator[list[dict]]:
+        """``task(job, batch)`` of every batch, yielded as batches finish (all submitted at once)."""
+        if self.workers == 1 or len(batches) <= 1:
+            for batch in batches:
+                yield task(job, batch)
+            return
+        methods = multiprocessing.get_all_start_methods()
+        context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+        pool = ProcessPoolExecutor(max_workers=min(self.workers, len(batches)), mp_context=context,
+                                   initializer=_worker_init, initargs=(os.getpid(),))
+        finished = False
+        try:
+            pending = {pool.submit(task, job, b) for b in batches}
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    try:
+                        result = future.result()
+                    except BrokenProcessPool as exc:
+                        raise WorkerError(f"a worker process died ({exc}); the rows written so far are kept") from None
+                    yield result
+            finished = True
+        finally:
+            if not finished:  # interrupted or failed: do not wait for the running batches
+                for process in list(getattr(pool, "_processes", {}).values()):  # no public API before 3.14
+                    process.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
+
+    def close(self) -> None:
+        pass
+
+
+class DaskEngine:
+    """An existing Dask distributed cluster (its workers need bevgraph installed); connects at once."""
+
+    def __init__(self, address: str):
+        try:
+            from distributed import Client
+            from distributed.comm.addressing import parse_address, parse_host_port
+        except ImportError:
+            raise InputError("--scheduler needs Dask distributed: pip install 'dask[distributed]'") from None
+        try:  # a malformed address fails here, before a Client half-exists (its cleanup would stall)
+            scheme, location = parse_address(address)
+            if scheme in ("tcp", "tls"):
+                parse_host_port(location)
+        except ValueError as exc:
+            raise InputError(f"--scheduler {address!r}: {exc}; give e.g. tcp://127.0.0.1:8786") from None
+        try:
+            self.client = Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise InputError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+        self.address = address
+
+    def run(self, job: Any, batches: list[list], task: Callable = evaluate_batch) -> Iterator[list[dict]]:
+        from distributed import as_completed
+
+        futures = [self.client.submit(task, job, b, pure=False) for b in batches]
+        try:
+            for future in as_completed(futures, loop=self.client.loop):
+                try:
+                    result = future.result()
+                except BevgraphError:
+                    raise
+                except Exception as exc:  # the cluster's failures (a killed worker, a lost scheduler)
+                    raise WorkerError(f"the Dask cluster at {self.address} failed a batch: {type(exc).__name__}: {exc}") from None
+                yield result
+        finally:
+            for f in futures:
+                f.cancel()
+
+    def close(self) -> None:
+        self.client.close()
+
+
+@contextlib.contextmanager
+def open_engine(workers: int, scheduler: str | None = None):
+    """The engine of a run: the Dask cluster at ``scheduler``, else ``workers`` local processes.
+
+    ``engine.run(job, batches, task)`` yields ``task(job, batch)`` (rows) as batches finish;
+    ``task`` must be importable by the workers.
+    """
+    engine = DaskEngine(scheduler) if scheduler else LocalEngine(workers)
     try:
-        pending = {pool.submit(evaluate_batch, job, b) for b in batches}
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for future in done:
-                yield future.result()
-        finished = True
+        yield engine
     finally:
-        if not finished:  # interrupted or failed: do not wait for the running batches
-            for process in list(getattr(pool, "_processes", {}).values()):  # no public API before 3.14
-                process.terminate()
-        pool.shutdown(wait=True, cancel_futures=True)
-
-
-def run_dask(job: Job, batches: list[list], address: str) -> Iterator[list[dict]]:
-    """An existing Dask distributed cluster (its workers need bevgraph installed)."""
-    try:
-        from distributed import Client, as_completed
-    except ImportError:
-        raise InputError("--scheduler needs Dask distributed: pip install 'dask[distributed]'") from None
-    try:
-        client = Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
-    except (OSError, TimeoutError) as exc:
-        raise InputError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
-    futures = []
-    try:
-        futures = [client.submit(evaluate_batch, job, b, pure=False) for b in batches]
-        for future in as_completed(futures):
-            yield future.result()
-    finally:
-        for f in futures:
-            f.cancel()
-        client.close()
-
-
-def run(job: Job, batches: list[list], workers: int, scheduler: str | None = None) -> Iterator[list[dict]]:
-    """Rows of every batch: on the Dask cluster at ``scheduler``, else ``workers`` local processes."""
-    if scheduler:
-        return run_dask(job, batches, scheduler)
-    return run_local(job, batches, workers)
+        engine.close()
 
 
 def default_workers() -> int:

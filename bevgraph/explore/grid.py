@@ -64,6 +64,20 @@ def range_values(text: str, where: str = "range") -> list[str]:
     return [f"{format(start + i * step, 'f')} {unit}".strip() for i in range(count)]
 
 
+def parse_bounds(model: Model, name: str, text: str, where: str) -> tuple[float, float]:
+    """``LO..HI[UNIT]`` (``30..120kWh``) as (lo, hi) in the input's unit, both checked by its node."""
+    m = _RANGE.match(text)
+    if not m or m.group(5) is not None:
+        raise InputError(f"{where}: {text!r} is not LO..HI[UNIT], e.g. 30..120kWh")
+    lo_t, unit_a, hi_t, unit_b = m.group(1), (m.group(2) or "").strip(), m.group(3), (m.group(4) or "").strip()
+    node = model.graph.nodes[model.graph.resolve(name)]
+    lo = node.parse(f"{lo_t} {unit_a or unit_b}".strip())
+    hi = node.parse(f"{hi_t} {unit_b or unit_a}".strip())
+    if lo > hi:
+        raise InputError(f"{where}: {text!r} has LO above HI")
+    return lo, hi
+
+
 def split_values(text: str, where: str) -> list[str]:
     """VALUES text as a list of value texts: a range, or a comma list."""
     if ".." in text:

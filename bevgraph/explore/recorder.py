@@ -65,7 +65,8 @@ class CsvRecorder:
         old = read_meta(self.path)
         if not old:
             raise InputError(f"cannot resume {self.path}: {meta_path(self.path).name} is missing")
-        for key in sorted(set(old) | set(self.meta)):
+        order = ["model", "model_digest", "profile", "sets", "grid", "skip_infeasible"]
+        for key in order + sorted((set(old) | set(self.meta)) - set(order)):
             if old.get(key) != self.meta.get(key):
                 raise InputError(f"cannot resume {self.path}: it was written with a different {key}; "
                                  f"use another --out or --overwrite")
@@ -130,5 +131,5 @@ def read_results(path: str | Path):
                 frame[col] = frame[col].map({"True": True, "False": False, True: True, False: False})
     for col in ("failed_check", "error"):
         if col in frame.columns:
-            frame[col] = frame[col].fillna("").astype(str)
+            frame[col] = frame[col].astype(object).fillna("").astype(str)
     return frame

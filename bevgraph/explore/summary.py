@@ -62,7 +62,7 @@ def summarize(frame, meta: dict[str, Any], *, top: int = 5, by: Sequence[str] | 
     good = feasible_rows(frame).sort_values([objective, "design"], ascending=[False, True])
 
     def rows_of(part):
-        return [[int(r["design"]), *(r[c] for c in inputs), *(r[c] for c in shown)] for _, r in part.iterrows()]
+        return [[str(int(r["design"])), *(r[c] for c in inputs), *(r[c] for c in shown)] for _, r in part.iterrows()]
 
     out = [_counts(frame)]
     title = f"best {min(top, len(good))} feasible designs by {objective}"

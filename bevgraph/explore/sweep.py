@@ -21,8 +21,8 @@ from . import engine
 from .grid import Axis, designs, grid_size
 from .recorder import CsvRecorder
 
-MAX_BATCH = 64        # designs per batch, at most
-BATCHES_PER_WORKER = 6  # enough batches to balance the load and show progress
+MAX_BATCH = 32  # designs per batch, at most
+BATCHES_PER_WORKER = 16  # enough batches to balance the load at the end and show progress
 
 
 def sharing_groups(model: Model, axes: list[Axis]) -> tuple[list[str], list[str]]:
@@ -39,7 +39,7 @@ def sharing_groups(model: Model, axes: list[Axis]) -> tuple[list[str], list[str]
 
 def plan_batches(model: Model, axes: list[Axis], todo: list[tuple[int, dict[str, Any]]],
                  workers: int) -> list[list[tuple[int, dict[str, Any]]]]:
-    """Batches of whole sharing groups, in grid order, about n / (workers * 6) designs each."""
+    """Batches of whole sharing groups, in grid order, about n / (workers * BATCHES_PER_WORKER) designs each."""
     key, inner = sharing_groups(model, axes)
     position = {a.name: {v: i for i, v in enumerate(a.values)} for a in axes}
 
@@ -56,9 +56,9 @@ def plan_batches(model: Model, axes: list[Axis], todo: list[tuple[int, dict[str,
     target = max(1, min(MAX_BATCH, math.ceil(len(todo) / (max(workers, 1) * BATCHES_PER_WORKER))))
     batches: list[list] = []
     for group in groups:
-        if len(group) > 4 * target:  # a huge group: split it; the disk cache still shares
+        if len(group) > target:  # a big group: split it; the disk cache still shares
             batches.extend(group[i:i + target] for i in range(0, len(group), target))
-        elif batches and len(batches[-1]) < target:
+        elif batches and len(batches[-1]) + len(group) <= target:
             batches[-1].extend(group)
         else:
             batches.append(list(group))
@@ -96,18 +96,18 @@ def run_sweep(model: Model, job: engine.Job, axes: list[Axis], out: str | Path, 
         raise InputError("--skip-infeasible is not for legacy sweeps: they reproduce the whole legacy table")
     evaluator = engine.DesignEvaluator(model, job.skip_infeasible)
     columns = evaluator.columns([a.name for a in axes])
-    recorder = CsvRecorder(out, columns, describe(model, job, axes, columns), resume=resume, overwrite=overwrite)
-    total = grid_size(axes)
-    todo = [(i, v) for i, v in designs(axes) if i not in recorder.done]
-    batches = plan_batches(model, axes, todo, workers)
-    progress = engine.Progress(len(todo), "sweep", progress_stream)
-    complete = False
-    try:
-        with contextlib.closing(engine.run(job, batches, workers, scheduler)) as results:
-            for rows in results:
-                recorder.write(rows)
-                progress.update(len(rows))
-    finally:
-        progress.close()
-        complete = recorder.close(total)
+    with engine.open_engine(workers, scheduler) as executor:  # a cluster that is not there fails before any file
+        recorder = CsvRecorder(out, columns, describe(model, job, axes, columns), resume=resume, overwrite=overwrite)
+        total = grid_size(axes)
+        todo = [(i, v) for i, v in designs(axes) if i not in recorder.done]
+        progress = engine.Progress(len(todo), "sweep", progress_stream)
+        complete = False
+        try:
+            with contextlib.closing(executor.run(job, plan_batches(model, axes, todo, workers))) as results:
+                for rows in results:
+                    recorder.write(rows)
+                    progress.update(len(rows))
+        finally:
+            progress.close()
+            complete = recorder.close(total)
     return SweepRun(recorder.path, total, len(todo), complete, progress.elapsed)

@@ -6,7 +6,7 @@ from functools import lru_cache
 from ..node import Node, collect
 from . import cg, cost, dynamics, frame_rail, inputs, layout, mass, performance, profit, suspension
 
-MODULES = (inputs, mass, frame_rail, cg, cost, suspension, dynamics, performance, layout, profit)
+MODULES = (inputs, mass, frame_rail, cg, cost, suspension, layout, dynamics, performance, profit)
 
 
 @lru_cache(maxsize=1)

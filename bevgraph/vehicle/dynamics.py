@@ -80,7 +80,8 @@ def skidpad_speed_search(skidpad_run):
 
 @node("m/s", name="skidpad_speed", profile="corrected", eq="V with R_ss(V) = 50 m at the legacy steer")
 def skidpad_speed_root(skidpad_run):
-    """Speed whose steady radius at the legacy steer angle is the skidpad radius."""
+    """Speed whose steady radius at the legacy steer angle is the skidpad radius (for comparison with
+    legacy only: it ignores friction, see lateral_accel_max for what the tyres allow)."""
     return skidpad_run.skidpad_speed
 
 

@@ -130,6 +130,19 @@ def body_cg_height_from_floor(vehicle_height, ground_clearance, rail_height):
     return floor + (vehicle_height - floor) / 3
 
 
+@node("m", name="driveline_cg_height", profile="legacy", inputs={"ground_clearance": "m", "tyre_diameter": "m"},
+      eq="H156 + r")
+def driveline_cg_height_above_clearance(ground_clearance, tyre_diameter):
+    """Height of the differentials and half shafts as the script had it: a tyre radius above H156."""
+    return ground_clearance + tyre_diameter / 2
+
+
+@node("m", name="driveline_cg_height", profile="corrected", inputs={"tyre_diameter": "m"}, eq="r (wheel centre)")
+def driveline_cg_height_wheel_centre(tyre_diameter):
+    """Differentials and half shafts sit at wheel-centre height."""
+    return tyre_diameter / 2
+
+
 @node(None, inputs={
     "front_cargo_load": "kg", "rear_cargo_load": "kg", "front_battery_load": "kg", "rear_battery_load": "kg",
     "motor_mass": "kg", "inverter_mass": "kg", "gearbox_mass": "kg", "differential_mass": "kg", "axle_mass": "kg",
@@ -139,7 +152,7 @@ def body_cg_height_from_floor(vehicle_height, ground_clearance, rail_height):
     "vehicle_length": "m", "x_rear_passengers": "m", "rear_motor_position": "m", "x_rear_gearbox": "m",
     "rear_axle_position": "m", "x_rear_battery": "m", "x_rear_cargo": "m",
     "ground_clearance": "m", "cargo_cg_offset": "m", "battery_cg_offset": "m", "motor_diameter": "m",
-    "inverter_height": "m", "gearbox_cg_offset": "m", "tyre_diameter": "m", "front_h_point": "m",
+    "inverter_height": "m", "gearbox_cg_offset": "m", "driveline_cg_height": "m", "front_h_point": "m",
     "rear_h_point": "m", "vehicle_height": "m", "body_cg_height": "m"},
     eq="the scripts' 19 point masses, in their order, at (x, y)")
 def rail_loads(front_axle_motors, rear_axle_motors, front_cargo_load, rear_cargo_load, front_battery_load,
@@ -149,11 +162,11 @@ def rail_loads(front_axle_motors, rear_axle_motors, front_cargo_load, rear_cargo
                x_infotainment, x_front_passengers, x_sunroof, vehicle_length, x_rear_passengers,
                rear_motor_position, x_rear_gearbox, rear_axle_position, x_rear_battery, x_rear_cargo,
                ground_clearance, cargo_cg_offset, battery_cg_offset, motor_diameter, inverter_height,
-               gearbox_cg_offset, tyre_diameter, front_h_point, rear_h_point, vehicle_height, body_cg_height):
+               gearbox_cg_offset, driveline_cg_height, front_h_point, rear_h_point, vehicle_height, body_cg_height):
     """The frame rail's point loads (masses; one beam carries everything, unsprung excluded)."""
     h0 = ground_clearance
     front_driven, rear_driven = float(front_axle_motors > 0), float(rear_axle_motors > 0)
-    y_cargo, y_battery, y_wheel = h0 + cargo_cg_offset, h0 + battery_cg_offset, h0 + tyre_diameter / 2
+    y_cargo, y_battery, y_wheel = h0 + cargo_cg_offset, h0 + battery_cg_offset, driveline_cg_height
     items = [
         ("front cargo", front_cargo_load, x_front_cargo, y_cargo),
         ("front motors", front_axle_motors * motor_mass, front_motor_position, h0 + motor_diameter / 2),

@@ -83,8 +83,8 @@ def breakover_angle_ok(breakover_angle_margin):
 @node("mm", profile="corrected", tags=("margin",), inputs={"ground_clearance": "mm", "min_ground_clearance": "mm"},
       eq="H156 − 130 mm")
 def ground_clearance_margin(ground_clearance, min_ground_clearance):
-    """Ground clearance to spare. H156 is the laden value: the design mass already carries four
-    occupants and the cargo (the vehicle at GVWR)."""
+    """Ground clearance to spare. The whole model is the laden car (its mass carries the four
+    occupants and the cargo, i.e. GVWR), so H156 is read as the laden ride height."""
     return ground_clearance - min_ground_clearance
 
 
@@ -118,3 +118,17 @@ def cargo_margin(cargo_mass, required_cargo_mass, cargo_space, cargo_volume):
 def cargo_ok(cargo_margin):
     """Carries 28 kg and 0.30 m³ of cargo."""
     return bool(cargo_margin >= 0)
+
+
+@node("mm", profile="corrected", tags=("margin",),
+      inputs={"vehicle_length": "mm", "front_overhang": "mm", "wheelbase": "mm", "rear_overhang": "mm"},
+      eq="1 mm − |L104 + L101 + L105 − L108|")
+def layout_length_margin(vehicle_length, front_overhang, wheelbase, rear_overhang):
+    """How well the overhangs and wheelbase add up to the overall length (positive within 1 mm)."""
+    return 1.0 - abs(front_overhang + wheelbase + rear_overhang - vehicle_length)
+
+
+@node(None, profile="corrected", tags=("check",), inputs={"layout_length_margin": "mm"}, eq="L104 + L101 + L105 = L108")
+def layout_length_ok(layout_length_margin):
+    """The side-view layout is consistent: the beam's rear overhang is the one the departure angle uses."""
+    return bool(layout_length_margin >= 0)

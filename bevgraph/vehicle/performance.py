@@ -133,7 +133,7 @@ def accel_0_100_crossing(max_run):
     return max_run.accel_0_100
 
 
-@node("km", eq="x at the stop / 1000")
+@node("km", eq="distance when the useful energy is used / 1000")
 def range(range_run):
     """Distance on one charge over repeated drive cycles."""
     if not range_run.finished:
@@ -199,10 +199,11 @@ def continuous_torque_run(longitudinal_plant, motor_map, cycle, continuous_torqu
                                        continuous_fraction=continuous_torque_fraction, range_run=range_run)
 
 
-@node("N*m", profile="corrected", tags=("margin",), eq="0.7 · T_peak(ω_rms) − T_rms")
-def continuous_torque_margin(continuous_torque_run):
-    """Continuous torque to spare over a drive-cycle lap (per motor)."""
-    return continuous_torque_run.margin
+@node("N*m", profile="corrected", tags=("margin",), inputs={"slope_torque_margin": "N*m"},
+      eq="min(0.7 · T_peak(ω_rms) − T_rms on the cycle, the grade's torque margin)")
+def continuous_torque_margin(continuous_torque_run, slope_torque_margin):
+    """Continuous torque to spare per motor, in the tighter of the cycle and the 12 % grade."""
+    return min(continuous_torque_run.margin, slope_torque_margin)
 
 
 @node(None, profile="corrected", tags=("check",), inputs={"continuous_torque_margin": "N*m"},

@@ -1,0 +1,138 @@
+"""Plots of a results table (matplotlib, Agg backend, no display needed).
+
+One panel per value of ``facet``, one colour per value of ``hue``; feasible designs are
+filled markers, infeasible ones hollow and faded. Points of one hue are joined by a line
+when they differ only in x (otherwise a line would zig-zag between designs; narrow the table
+with ``--where NAME=VALUE``).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Sequence
+
+from ..errors import InputError
+from ..graph import closest
+from ..units import fmt_unit
+
+MAX_PANELS = 36
+MAX_HUES = 24
+
+
+def _column(frame, name: str | None, option: str) -> str | None:
+    if name is None:
+        return None
+    if name not in frame.columns:
+        raise InputError(f"{option} {name!r}: no such column{closest(name, list(frame.columns))}")
+    return name
+
+
+def _label(name: str, units: dict[str, str]) -> str:
+    unit = fmt_unit(units.get(name))
+    return f"{name} [{unit}]" if unit else name
+
+
+def apply_where(frame, conditions: Sequence[str]):
+    """Keep the rows where each NAME=VALUE holds (numbers compared as numbers)."""
+    for cond in conditions:
+        name, sep, value = cond.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise InputError(f"--where needs NAME=VALUE, got {cond!r}")
+        _column(frame, name, "--where")
+        col = frame[name]
+        try:
+            target: Any = float(value) if col.dtype.kind in "fiu" else value.strip()
+        except ValueError:
+            raise InputError(f"--where {name}: {value!r} is not a number") from None
+        frame = frame[col == target]
+    if frame.empty:
+        raise InputError("no design matches the --where conditions")
+    return frame
+
+
+def plot(frame, meta: dict[str, Any], out: str | Path, x: str, y: str, hue: str | None = None,
+         facet: str | None = None, where: Sequence[str] = (), title: str | None = None) -> Path:
+    """Write the plot to ``out`` (PNG, or any format matplotlib knows by its suffix)."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from matplotlib.figure import Figure
+        from matplotlib.lines import Line2D
+    except ImportError:
+        raise InputError("plot needs matplotlib: pip install matplotlib") from None
+    import numpy as np
+
+    x, y = _column(frame, x, "--x"), _column(frame, y, "--y")
+    hue, facet = _column(frame, hue, "--hue"), _column(frame, facet, "--facet")
+    frame = apply_where(frame, where)
+    for name in (x, y):
+        if frame[name].dtype.kind not in "fiub":
+            raise InputError(f"{name!r} is not numeric; --x and --y need numbers")
+    units = meta.get("units", {})
+    frame = frame[np.isfinite(frame[x].astype(float)) & np.isfinite(frame[y].astype(float))]
+    if frame.empty:
+        raise InputError(f"no design has finite {x} and {y}")
+    panels = sorted(frame[facet].unique(), key=_order) if facet else [None]
+    hues = sorted(frame[hue].unique(), key=_order) if hue else [None]
+    if len(panels) > MAX_PANELS:
+        raise InputError(f"--facet {facet}: {len(panels)} values; at most {MAX_PANELS} panels")
+    if len(hues) > MAX_HUES:
+        raise InputError(f"--hue {hue}: {len(hues)} values; at most {MAX_HUES} colours")
+    cols = min(3, len(panels))
+    rows = math.ceil(len(panels) / cols)
+    fig = Figure(figsize=(4.6 * cols + 1.6, 3.6 * rows + 0.8), constrained_layout=True)
+    axes = fig.subplots(rows, cols, sharex=True, sharey=True, squeeze=False).ravel()
+    cmap = matplotlib.colormaps["viridis" if hue and frame[hue].dtype.kind in "fiu" else "tab10"]
+    colours = {h: cmap(i / max(len(hues) - 1, 1)) if cmap.name == "viridis" else cmap(i % 10) for i, h in enumerate(hues)}
+    feasible = frame["feasible"] == True if "feasible" in frame.columns else np.ones(len(frame), bool)  # noqa: E712
+    others = [c for c in meta.get("inputs", []) if c in frame.columns and c not in (x, hue, facet)]
+    for ax, panel in zip(axes, panels):
+        part = frame if facet is None else frame[frame[facet] == panel]
+        for h in hues:
+            sub = part if hue is None else part[part[hue] == h]
+            if sub.empty:
+                continue
+            colour = colours[h]
+            ok = feasible.loc[sub.index]
+            sub = sub.sort_values(x)
+            if len(sub) > 1 and not sub.duplicated(subset=[x]).any() and all(sub[o].nunique() <= 1 for o in others):
+                ax.plot(sub[x], sub[y], "-", color=colour, lw=1.2, alpha=0.8 if ok.any() else 0.35)
+            good, bad = sub[ok.loc[sub.index]], sub[~ok.loc[sub.index]]
+            ax.plot(good[x], good[y], "o", color=colour, ms=4.5, label=None)
+            ax.plot(bad[x], bad[y], "o", mfc="none", mec=colour, ms=4.5, alpha=0.55)
+        if facet:
+            ax.set_title(f"{facet} = {_text(panel)}", fontsize=10)
+        ax.grid(True, alpha=0.3)
+    for ax in axes[len(panels):]:
+        ax.set_visible(False)
+    for ax in axes[(rows - 1) * cols:]:
+        ax.set_xlabel(_label(x, units))
+    for ax in axes[::cols]:
+        ax.set_ylabel(_label(y, units))
+    handles = [Line2D([], [], marker="o", ls="-", color=colours[h], label=_text(h)) for h in hues if h is not None]
+    handles += [Line2D([], [], marker="o", ls="", color="0.3", label="feasible"),
+                Line2D([], [], marker="o", ls="", mfc="none", mec="0.3", alpha=0.6, label="infeasible")]
+    fig.legend(handles=handles, title=_label(hue, units) if hue else None, loc="outside right upper", fontsize=9)
+    head = title or f"{y} against {x}" + (f" by {hue}" if hue else "")
+    where_text = ", ".join(where)
+    source = " ".join(str(meta[k]) for k in ("model", "profile") if meta.get(k))
+    fig.suptitle(head + (f" ({where_text})" if where_text else "") + (f" - {source}" if source else ""), fontsize=11)
+    out = Path(out)
+    try:
+        fig.savefig(out, dpi=110)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot write {out}: {exc}") from None
+    return out
+
+
+def _order(value):
+    """Sort numbers numerically and text alphabetically, numbers first."""
+    return (0, float(value), "") if isinstance(value, (int, float)) else (1, 0.0, str(value))
+
+
+def _text(value) -> str:
+    if isinstance(value, float) and value.is_integer():
+        return str(int(value))
+    return f"{value:g}" if isinstance(value, float) else str(value)
