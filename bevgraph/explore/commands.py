@@ -2,11 +2,11 @@
 from __future__ import annotations
 
 import contextlib
+import csv
 import signal
 from pathlib import Path
 
 import click
-
 
 
 def _sets(pairs: tuple[str, ...]) -> dict[str, str]:
@@ -45,7 +45,8 @@ def _terminate_as_interrupt():
 
 
 def model_options(fn):
-    fn = click.option("--set", "sets", multiple=True, metavar="NAME=VALUE", help="Set an input for every design (repeatable).")(fn)
+    fn = click.option("--set", "sets", multiple=True, metavar="NAME=VALUE",
+                      help="Set an input for every design (repeatable).")(fn)
     fn = click.option("--profile", help="legacy or corrected (default: the model file's, else corrected).")(fn)
     fn = click.option("--model", type=click.Path(dir_okay=False), help="Model file (default: the final design).")(fn)
     return fn
@@ -69,24 +70,32 @@ def register(group: click.Group) -> None:
     @click.option("--out", type=click.Path(dir_okay=False), help="Results CSV [default: MODEL-PROFILE-sweep.csv].")
     @click.option("--resume", is_flag=True, help="Skip the designs already in --out and add the rest.")
     @click.option("--overwrite", is_flag=True, help="Replace an existing --out.")
-    @click.option("--skip-infeasible", is_flag=True, help="Skip the expensive runs of designs that fail a cheap check (not legacy).")
-    @click.option("--top", type=click.IntRange(min=0), default=0, help="Then print the N best feasible designs and per-group bests.")
+    @click.option("--skip-infeasible", is_flag=True,
+                  help="Skip the expensive runs of designs that fail a cheap check (not legacy).")
+    @click.option("--top", type=click.IntRange(min=0), default=0,
+                  help="Then print the N best feasible designs and per-group bests.")
     @parallel_options
     def sweep(model, profile, sets, grids, out, resume, overwrite, skip_infeasible, top, workers, scheduler, no_cache):
         """Evaluate a grid of designs in parallel: one CSV row per design, written as it goes."""
         from . import engine
-        from .grid import build_axes
+        from .grid import build_axes, grid_size
         from .sweep import run_sweep
 
         m = _model(model, profile, sets)
         axes = build_axes(m, grids)
         job = engine.Job.create(model, m.profile, _sets(sets), _cache_dir(no_cache), skip_infeasible)
         out = Path(out or f"{m.name}-{m.profile}-sweep.csv")
-        with _terminate_as_interrupt():
-            result = run_sweep(m, job, axes, out, workers=workers or engine.default_workers(), scheduler=scheduler,
-                               resume=resume, overwrite=overwrite)
-        frame = _read(out)
-        feasible = int((frame["feasible"] == True).sum())  # noqa: E712
+        try:
+            with _terminate_as_interrupt():
+                result = run_sweep(m, job, axes, out, workers=workers or engine.default_workers(), scheduler=scheduler,
+                                   resume=resume, overwrite=overwrite)
+        except KeyboardInterrupt:
+            done = max(0, out.read_bytes().count(b"\n") - 1) if out.is_file() else 0
+            click.echo(f"bevgraph: interrupted: {done} of {grid_size(axes)} designs are in {out}; "
+                       f"the same command with --resume finishes it", err=True)
+            raise SystemExit(130) from None
+        with open(out, newline="") as fh:
+            feasible = sum(row["feasible"] == "True" for row in csv.DictReader(fh))
         click.echo(f"sweep: {result.total} designs in {out} ({result.computed} evaluated now in "
                    f"{result.seconds:.1f} s); {feasible} feasible")
         if top:
@@ -100,7 +109,6 @@ def register(group: click.Group) -> None:
         """The best feasible designs of a sweep, overall and per configuration and motor."""
         _print_summary(Path(results), top, list(by) or None)
 
-
     @group.command("size-rail")
     @model_options
     @click.option("--width", default="40..150:5mm", show_default=True, help="Outer widths: START..STOP:STEP[UNIT].")
@@ -112,7 +120,6 @@ def register(group: click.Group) -> None:
         """Frame-rail section search (stress < limit, deflection < limit, ranked by area) and the
         continuous minimum-mass section."""
         from .rail_sizing import minimum_mass_section, search, space_from_options
-        from .summary import text_table
 
         m = _model(model, profile, sets)
         space = space_from_options(width, aspect, thickness)
@@ -129,13 +136,13 @@ def register(group: click.Group) -> None:
             click.echo("no section meets both limits")
             return
         click.echo(f"\nlightest {len(passing)} sections meeting both (through the graph):")
-        click.echo(_section_table(m, passing.to_dict("records"), text_table))
-        starts = [tuple(float(r[s]) for s in ("rail_width", "rail_height", "rail_thickness")) for _, r in passing.head(5).iterrows()]
+        click.echo(_table(m, _SECTION_COLUMNS, passing.to_dict("records")))
+        starts = [tuple(float(r[s]) for s in _SECTION_COLUMNS[:3]) for _, r in passing.head(5).iterrows()]
         best = minimum_mass_section(m, space, starts)
         click.echo("\ncontinuous minimum-mass section (SLSQP within the search bounds):")
         if best.values:
             w, h, t = best.section
-            click.echo(_section_table(m, [{"rail_width": w, "rail_height": h, "rail_thickness": t, **best.values}], text_table))
+            click.echo(_table(m, _SECTION_COLUMNS, [{"rail_width": w, "rail_height": h, "rail_thickness": t, **best.values}]))
         if not best.success:
             click.echo(f"  {best.message}")
         if out:
@@ -144,7 +151,8 @@ def register(group: click.Group) -> None:
 
     @group.command()
     @model_options
-    @click.option("--configuration", "configurations", multiple=True, help="Configurations to consider (repeatable or comma list; default all).")
+    @click.option("--configuration", "configurations", multiple=True,
+                  help="Configurations to consider (repeatable or comma list; default all).")
     @click.option("--motor", "motors", multiple=True, help="Motors to consider (default A, B, C).")
     @click.option("--battery", default="30..120kWh", show_default=True, help="Battery capacity bounds LO..HI[UNIT].")
     @click.option("--drive-ratio", default="1..10", show_default=True, help="Drive ratio bounds LO..HI.")
@@ -152,8 +160,10 @@ def register(group: click.Group) -> None:
     @click.option("--rail-aspect", default="1..5", show_default=True, help="Rail height / width bounds.")
     @click.option("--rail-thickness", default="1..15mm", show_default=True, help="Rail wall thickness bounds.")
     @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the screening sample.")
-    @click.option("--screen", type=click.IntRange(min=2, max=1024), default=16, show_default=True, help="Screening points per combination (rounded up to a power of 2).")
-    @click.option("--maxfev", type=click.IntRange(min=3, max=1000), default=40, show_default=True, help="Evaluations per refinement.")
+    @click.option("--screen", type=click.IntRange(min=2, max=1024), default=16, show_default=True,
+                  help="Screening points per combination (rounded up to a power of 2).")
+    @click.option("--maxfev", type=click.IntRange(min=3, max=1000), default=40, show_default=True,
+                  help="Evaluations per refinement.")
     @click.option("--out", type=click.Path(dir_okay=False), help="Also write every evaluated design to this CSV.")
     @parallel_options
     def optimize(model, profile, sets, configurations, motors, battery, drive_ratio, rail_width, rail_aspect,
@@ -162,22 +172,26 @@ def register(group: click.Group) -> None:
         drive ratio and rail section."""
         from . import engine
         from .optimize import make_space, optimize as run_optimize
-        from .summary import text_table
 
         m = _model(model, profile, sets)
         split = lambda items: [v for item in items for v in item.split(",") if v.strip()]  # noqa: E731
         space = make_space(m, split(configurations), split(motors) or ["A", "B", "C"], battery, drive_ratio,
                            rail_width, rail_aspect, rail_thickness)
         job = engine.Job.create(model, m.profile, _sets(sets), _cache_dir(no_cache))
-        with _terminate_as_interrupt():
-            res = run_optimize(m, job, space, seed=seed, screen=screen, maxfev=maxfev,
-                               workers=workers or engine.default_workers(), scheduler=scheduler)
+        try:
+            with _terminate_as_interrupt():
+                res = run_optimize(m, job, space, seed=seed, screen=screen, maxfev=maxfev,
+                                   workers=workers or engine.default_workers(), scheduler=scheduler)
+        except KeyboardInterrupt:
+            click.echo("bevgraph: interrupted: the designs evaluated so far are cached; the same command "
+                       "picks them up", err=True)
+            raise SystemExit(130) from None
         click.echo(f"optimize {m.name} [{m.profile}] seed {seed}: {len(space.configurations) * len(space.motors)} "
                    f"combinations, {res.screened} screened + {res.refined} refinement evaluations in {res.seconds:.1f} s")
         click.echo("\nbest feasible design per configuration:")
         rows = [r for r in res.per_configuration.values() if r is not None]
         if rows:
-            click.echo(_design_table(m, rows, text_table))
+            click.echo(_table(m, _DESIGN_COLUMNS, rows))
         for cfg, why in res.reasons.items():
             click.echo(f"{cfg}: {why}")
         if res.best is None:
@@ -200,7 +214,6 @@ def register(group: click.Group) -> None:
         if out:
             res.rows.to_csv(out, index=False)
             click.echo(f"wrote {len(res.rows)} evaluated designs to {out}")
-
 
     @group.command()
     @click.argument("results", type=click.Path(dir_okay=False))
@@ -235,25 +248,19 @@ def _describe(m, row) -> str:
             f"{row['rail_thickness']:.4g} mm")
 
 
-_DESIGN_SHOWN = ("profit", "cost", "range", "accel_0_100", "top_speed", "mass", "frame_mass", "rail_stress", "cg_ratio")
+_DESIGN_COLUMNS = ("configuration", "motor", "battery_capacity", "drive_ratio", "rail_width", "rail_height",
+                   "rail_thickness", "profit", "cost", "range", "accel_0_100", "top_speed", "mass", "rail_stress", "cg_ratio")
+_SECTION_COLUMNS = ("rail_width", "rail_height", "rail_thickness", "rail_area", "frame_mass", "rail_stress",
+                    "rail_deflection", "rail_stress_margin", "rail_deflection_margin")
 
 
-def _design_table(m, rows, text_table) -> str:
-    from ..units import fmt_unit
+def _table(m, columns, rows) -> str:
+    """Rows (dicts) as an aligned table, headed by the columns with the model's units."""
+    from .summary import label, text_table
 
-    cols = ["configuration", "motor", "battery_capacity", "drive_ratio", "rail_width", "rail_height", "rail_thickness",
-            *(c for c in _DESIGN_SHOWN if c in rows[0])]
-    heads = [f"{c} [{fmt_unit(m.unit(c))}]" if fmt_unit(m.unit(c)) else c for c in cols]
-    return text_table(heads, [[r.get(c) for c in cols] for r in rows])
-
-
-def _section_table(m, rows, text_table) -> str:
-    from ..units import fmt_unit
-
-    cols = ["rail_width", "rail_height", "rail_thickness", "rail_area", "frame_mass", "rail_stress", "rail_deflection",
-            "rail_stress_margin", "rail_deflection_margin"]
-    heads = [f"{c} [{fmt_unit(m.unit(c))}]" if fmt_unit(m.unit(c)) else c for c in cols]
-    return text_table(heads, [[float(r[c]) for c in cols] for r in rows])
+    cols = [c for c in columns if c in rows[0]]
+    units = {c: m.unit(c) for c in cols if c in m.graph.nodes}
+    return text_table([label(c, units) for c in cols], [[r[c] for c in cols] for r in rows])
 
 
 def _read(path: Path):

@@ -200,7 +200,7 @@ class DesignEvaluator:
         def compute(names: list[str]) -> None:
             nonlocal error
             for name in names:
-                if failed & (g.ancestors(name) | {name}):
+                if failed and failed & (g.ancestors(name) | {name}):
                     continue  # its failing ancestor is not run again
                 try:
                     row[name] = plain_value(m.value(name))
@@ -242,9 +242,11 @@ def evaluate_batch(job: Job, batch: list[tuple[int, dict[str, Any]]]) -> list[di
 
 
 def _worker_init(parent: int) -> None:
-    """Workers leave Ctrl-C to the driver, which stops the pool (no traceback per worker),
-    and exit when the driver is gone (killed with -9, it cannot stop them itself)."""
+    """Workers leave Ctrl-C to the driver, which stops the pool (no traceback per worker), die
+    on SIGTERM (not the driver's handler, inherited by fork), and exit when the driver is gone
+    (killed with -9, it cannot stop them itself)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
     def watch() -> None:
         while os.getppid() == parent:
@@ -278,7 +280,8 @@ class LocalEngine:
         try:
             pending = {pool.submit(task, job, b) for b in batches}
             while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                # wake up now and then: a blocked wait would hold Ctrl-C / SIGTERM until a batch ends
+                done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
                 for future in done:
                     try:
                         result = future.result()

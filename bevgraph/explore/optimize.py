@@ -181,6 +181,7 @@ def screening_points(space: Space, n: int, seed: int) -> np.ndarray:
 
 def optimize(model: Model, job: engine.Job, space: Space, *, seed: int = 0, screen: int = 16, maxfev: int = 40,
              workers: int = 1, scheduler: str | None = None, progress_stream=None) -> OptimizeResult:
+    """Screen every combination, refine the promising ones (see the module docstring)."""
     import pandas as pd
 
     started = time.perf_counter()
@@ -251,7 +252,8 @@ def _refinement_starts(screened, space: Space) -> list[dict[str, Any]]:
 def _best(table) -> dict[str, dict]:
     """Best feasible row per configuration (ties: the earlier design)."""
     good = _feasible(table).sort_values(["profit", "design"], ascending=[False, True])
-    return {cfg: row.to_dict() for cfg, row in good.drop_duplicates("configuration").set_index("configuration", drop=False).iterrows()}
+    firsts = good.drop_duplicates("configuration")
+    return {row["configuration"]: row.to_dict() for _, row in firsts.iterrows()}
 
 
 def _reason(part) -> str:

@@ -13,7 +13,7 @@ from typing import Any, Sequence
 
 from ..errors import InputError
 from ..graph import closest
-from ..units import fmt_unit
+from .summary import label
 
 MAX_PANELS = 36
 MAX_HUES = 24
@@ -25,11 +25,6 @@ def _column(frame, name: str | None, option: str) -> str | None:
     if name not in frame.columns:
         raise InputError(f"{option} {name!r}: no such column{closest(name, list(frame.columns))}")
     return name
-
-
-def _label(name: str, units: dict[str, str]) -> str:
-    unit = fmt_unit(units.get(name))
-    return f"{name} [{unit}]" if unit else name
 
 
 def apply_where(frame, conditions: Sequence[str]):
@@ -108,13 +103,13 @@ def plot(frame, meta: dict[str, Any], out: str | Path, x: str, y: str, hue: str 
     for ax in axes[len(panels):]:
         ax.set_visible(False)
     for ax in axes[(rows - 1) * cols:]:
-        ax.set_xlabel(_label(x, units))
+        ax.set_xlabel(label(x, units))
     for ax in axes[::cols]:
-        ax.set_ylabel(_label(y, units))
+        ax.set_ylabel(label(y, units))
     handles = [Line2D([], [], marker="o", ls="-", color=colours[h], label=_text(h)) for h in hues if h is not None]
     handles += [Line2D([], [], marker="o", ls="", color="0.3", label="feasible"),
                 Line2D([], [], marker="o", ls="", mfc="none", mec="0.3", alpha=0.6, label="infeasible")]
-    fig.legend(handles=handles, title=_label(hue, units) if hue else None, loc="outside right upper", fontsize=9)
+    fig.legend(handles=handles, title=label(hue, units) if hue else None, loc="outside right upper", fontsize=9)
     head = title or f"{y} against {x}" + (f" by {hue}" if hue else "")
     where_text = ", ".join(where)
     source = " ".join(str(meta[k]) for k in ("model", "profile") if meta.get(k))

@@ -132,7 +132,8 @@ def max_deflection(parts: beam.BeamParts, supports: tuple[float, float], w: np.n
         return point[None, :] + w * unit[None, :]
 
     shear0 = combine(parts.shear_point[start], parts.shear_unit[start])
-    slope = combine((parts.shear_point[end] - parts.shear_point[start]) / h, (parts.shear_unit[end] - parts.shear_unit[start]) / h)
+    slope = combine((parts.shear_point[end] - parts.shear_point[start]) / h,
+                    (parts.shear_unit[end] - parts.shear_unit[start]) / h)
     m0 = combine(parts.moment_point[start], parts.moment_unit[start])
     theta = np.concatenate((np.zeros((w.shape[0], 1)), np.cumsum(m0 * h + shear0 * h**2 / 2 + slope * h**3 / 6, axis=1)), axis=1)
     y = np.concatenate((np.zeros((w.shape[0], 1)), np.cumsum(theta[:, :-1] * h + m0 * h**2 / 2 + shear0 * h**3 / 6

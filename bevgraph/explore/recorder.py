@@ -32,6 +32,21 @@ def read_meta(path: Path) -> dict[str, Any]:
         raise InputError(f"cannot read {meta_path(path)}: {exc}") from None
 
 
+def _lock(path: Path):
+    """An exclusive lock on ``path``'s results for this process (released on close or exit)."""
+    fh = open(path.with_name(f".{path.name}.lock"), "a")
+    try:
+        import fcntl
+    except ImportError:  # no advisory locks on this platform
+        return fh
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        fh.close()
+        raise InputError(f"{path} is being written by another sweep; wait for it or choose another --out") from None
+    return fh
+
+
 def _write_atomic(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_text(text)
@@ -49,16 +64,21 @@ class CsvRecorder:
         self.done: set[int] = set()
         if self.path.suffix.lower() != ".csv":
             raise InputError(f"--out {self.path}: results are written as CSV; give a .csv file")
-        if resume and self.path.exists():
-            self._resume()
-        elif self.path.exists() and not overwrite:
-            raise InputError(f"{self.path} exists: pass --resume to continue it or --overwrite to start again")
-        else:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            _write_atomic(meta_path(self.path), json.dumps(self.meta, indent=1))
-            with open(self.path, "w", newline="") as fh:
-                csv.writer(fh).writerow(columns)
-        self._fh = open(self.path, "a", newline="")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._lock = _lock(self.path)
+        try:
+            if resume and self.path.exists():
+                self._resume()
+            elif self.path.exists() and not overwrite:
+                raise InputError(f"{self.path} exists: pass --resume to continue it or --overwrite to start again")
+            else:
+                _write_atomic(meta_path(self.path), json.dumps(self.meta, indent=1))
+                with open(self.path, "w", newline="") as fh:
+                    csv.writer(fh).writerow(columns)
+            self._fh = open(self.path, "a", newline="")
+        except BaseException:
+            self._lock.close()
+            raise
         self._writer = csv.DictWriter(self._fh, columns, extrasaction="raise")
 
     def _resume(self) -> None:
@@ -95,6 +115,12 @@ class CsvRecorder:
     def close(self, total: int | None = None) -> bool:
         """Close; with every one of ``total`` designs written, sort the file by design. True if complete."""
         self._fh.close()
+        try:
+            return self._finish(total)
+        finally:
+            self._lock.close()
+
+    def _finish(self, total: int | None) -> bool:
         complete = total is not None and len(self.done) >= total
         if complete:
             with open(self.path, newline="") as fh:

@@ -29,7 +29,8 @@ def text_table(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     return "\n".join([line(headers), line(["-" * w for w in widths]), *(line(r) for r in cells)])
 
 
-def _label(name: str, units: dict[str, str]) -> str:
+def label(name: str, units: dict[str, str | None]) -> str:
+    """``name [unit]`` (just the name when it has no unit)."""
     unit = fmt_unit(units.get(name))
     return f"{name} [{unit}]" if unit else name
 
@@ -58,7 +59,7 @@ def summarize(frame, meta: dict[str, Any], *, top: int = 5, by: Sequence[str] | 
     inputs = input_columns(frame, meta)
     shown = [c for c in (objective, *KEY_OUTPUTS) if c in frame.columns and c not in inputs]
     shown = list(dict.fromkeys(shown))
-    headers = ["design", *(_label(c, units) for c in inputs), *(_label(c, units) for c in shown)]
+    headers = ["design", *(label(c, units) for c in inputs), *(label(c, units) for c in shown)]
     good = feasible_rows(frame).sort_values([objective, "design"], ascending=[False, True])
 
     def rows_of(part):

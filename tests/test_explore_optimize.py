@@ -1,0 +1,87 @@
+"""The optimiser on a small box: its best design passes every check and beats the sweep's grid."""
+from __future__ import annotations
+
+import pytest
+
+import bevgraph
+from bevgraph.cli import main
+from bevgraph.explore import engine, optimize as opt
+from bevgraph.explore.grid import build_axes
+from bevgraph.explore.recorder import read_results
+from bevgraph.explore.sweep import run_sweep
+
+SWEEP = "models/aue881_sweep.toml"
+BOX = dict(configurations=["AWD2"], motors=["C"], battery="30..50kWh", drive_ratio="3..5",
+           width="40..150mm", aspect="1..5", thickness="1..15mm")
+
+
+@pytest.fixture(scope="module")
+def result(tmp_path_factory):
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("BEVGRAPH_CACHE_DIR", str(tmp_path_factory.mktemp("opt") / "cache"))
+        m = bevgraph.load(SWEEP, "corrected", cache=False)
+        space = opt.make_space(m, **BOX)
+        job = engine.Job.create(SWEEP, "corrected", {}, str(tmp_path_factory.getbasetemp() / "opt-cache"))
+        return m, opt.optimize(m, job, space, seed=3, screen=4, maxfev=12, workers=2)
+
+
+def test_best_design_passes_every_check_through_the_graph(result):
+    m, res = result
+    best = res.best
+    assert best is res.per_configuration["AWD2"] and best["feasible"]
+    design = {k: best[k] for k in opt.DESIGN_VARIABLES}
+    fresh = bevgraph.load(SWEEP, "corrected", cache=False, set=design)
+    checks = [n for n in fresh.outputs() if "check" in fresh.node(n).tags]
+    assert len(checks) >= 10 and all(fresh.value(c) for c in checks)
+    assert fresh.value("profit") == best["profit"]
+    assert 30 <= best["battery_capacity"] <= 50 and 3 <= best["drive_ratio"] <= 5
+    assert res.screened == 4 and 0 < res.refined <= 12
+    assert res.refinements == [("AWD2", "C")]
+
+
+def test_best_design_beats_every_feasible_design_of_the_sweep_grid(result, tmp_path):
+    m, res = result
+    axes = build_axes(m, ["configuration=AWD2", "motor=C", "battery_capacity=30..50:10kWh", "drive_ratio=3..5:1"])
+    job = engine.Job.create(SWEEP, "corrected", {}, None)
+    run_sweep(m, job, axes, tmp_path / "box.csv", workers=1)
+    table = read_results(tmp_path / "box.csv")
+    feasible = table[table["feasible"]]
+    assert len(feasible) >= 6
+    assert res.best["profit"] >= feasible["profit"].max()
+
+
+def test_legacy_final_design_is_compared(result):
+    _, res = result
+    leg = res.legacy
+    assert (leg["configuration"], leg["motor"], leg["battery_capacity"], leg["drive_ratio"]) == ("RWD2", "A", 40.0, 2.0)
+    assert (leg["rail_width"], leg["rail_height"], leg["rail_thickness"]) == (80.0, 160.0, 1.0)
+    assert not leg["feasible"] and leg["failed_check"] == "cg_ok" and leg["profit"] > 1e9  # computed in full
+
+
+def test_optimize_command_is_deterministic(capsys):
+    args = ["optimize", "--model", SWEEP, "--profile", "corrected", "--configuration", "FWD1", "--motor", "C",
+            "--battery", "30..40kWh", "--drive-ratio", "4..6", "--screen", "2", "--maxfev", "6", "--seed", "5"]
+    outputs = []
+    for _ in range(2):
+        try:
+            main(args)
+        except SystemExit as exc:
+            assert exc.code == 0
+        outputs.append(capsys.readouterr().out)
+    first, second = ([line for line in out.splitlines() if not line.startswith("optimize ")] for out in outputs)
+    assert first == second
+    assert any(line.startswith("best overall: FWD1, motor C") for line in first)
+    assert any(line.startswith("legacy final design (RWD2, motor A, 40 kWh, drive ratio 2") for line in first)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--battery", "30..20kWh"], "LO above HI"), (["--motor", "Z"], "unknown motor"),
+    (["--configuration", "XWD9"], "not one of"), (["--rail-aspect", "0..5"], "0 < LO"),
+])
+def test_optimize_errors_are_one_line(capsys, args, message):
+    try:
+        main(["optimize", *args])
+    except SystemExit as exc:
+        assert exc.code == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
