@@ -277,3 +277,14 @@ def test_spellings_of_a_quantity():
     assert parse_quantity("40kWh", "kWh") == parse_quantity("40 kWh", "kWh") == parse_quantity("40000 Wh", "kWh") == 40.0
     with pytest.raises(UnitError):
         parse_quantity("forty", "kWh")
+
+
+def test_disk_cache_stays_within_its_budget(tmp_path):
+    import numpy as np
+    cache = ResultCache(tmp_path, max_bytes=200_000)
+    for i in range(20):
+        cache.put(f"{i:064x}", np.full(5000, float(i)))  # ~40 kB each
+    total = sum(p.stat().st_size for p in tmp_path.rglob("*.pkl"))
+    assert total <= 200_000 + 45_000  # pruned back under the budget (checked every tenth of it)
+    hit, value = ResultCache(tmp_path).get(f"{19:064x}")  # the newest survive
+    assert hit and value[0] == 19.0
