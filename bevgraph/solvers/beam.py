@@ -383,11 +383,18 @@ def elastic_deflection(loads, supports, length, w, ei, *, w_span=None) -> Deflec
     cubic = np.hstack((q / 6, s / 2, m, dy0)) * h[:, None] ** _POWERS
     tau = np.zeros((h.size, 5))
     tau[:, 1] = 1.0
-    for k, c in enumerate(cubic):
-        big = np.flatnonzero(np.abs(c) > 1e-13 * np.abs(c).max())
-        if big.size:
-            roots = np.roots(c[big[0]:]).real
-            tau[k, 2:2 + roots.size] = roots
+    big = np.abs(cubic) > 1e-13 * np.abs(cubic).max(axis=1, keepdims=True)
+    cubic_rows = np.flatnonzero(big[:, 0])
+    if cubic_rows.size:  # all true cubics at once: eigenvalues of their companion matrices (as np.roots)
+        c = cubic[cubic_rows]
+        companion = np.zeros((cubic_rows.size, 3, 3))
+        companion[:, 0, :] = -c[:, 1:] / c[:, :1]
+        companion[:, 1, 0] = companion[:, 2, 1] = 1.0
+        tau[cubic_rows, 2:] = np.linalg.eigvals(companion).real
+    for k in np.flatnonzero(~big[:, 0] & big.any(axis=1)):  # lower degree: one by one
+        c = cubic[k]
+        roots = np.roots(c[np.flatnonzero(big[k])[0]:]).real
+        tau[k, 2:2 + roots.size] = roots
     # every candidate lies on the curve, so real parts of near-double roots are safe
     t = h[:, None] * np.clip(tau, 0.0, 1.0)
     y_t = (y0 + dy0 * t + m * t**2 / 2 + s * t**3 / 6 + q * t**4 / 24) / ei
