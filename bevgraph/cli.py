@@ -118,8 +118,8 @@ def nodes(model, profile, fmt):
     """Every node with its unit, kind, variant and description."""
     m = load(model, profile, cache=False)
     rows = []
-    for name in m.graph.names():
-        n = m.graph.nodes[name]
+    for n in m.nodes():
+        name = n.name
         alias = f" ({', '.join(n.aliases)})" if n.aliases else ""
         rows.append((name + alias, report.fmt_unit(n.unit), n.kind, n.variant, n.description))
     if fmt == "markdown":
@@ -155,12 +155,8 @@ def graph(node, model, profile, fmt):
 def check(model, profile, sets):
     """Validate the graph and the model file without running anything expensive."""
     m = load(model, profile, cache=False, set=parse_sets(sets))
-    cheap = [n for n, node in m.graph.nodes.items()
-             if not node.expensive and not any(m.graph.nodes[a].expensive for a in m.graph.ancestors(n))]
-    for n in cheap:
-        m.value(n)
-    expensive = sum(node.expensive for node in m.graph.nodes.values())
-    click.echo(f"ok: {m.name} [{m.profile}]: {len(m.graph.nodes)} nodes valid, {len(cheap)} cheap nodes evaluated, "
+    cheap, expensive = m.check()
+    click.echo(f"ok: {m.name} [{m.profile}]: {len(m.graph.nodes)} nodes valid, {cheap} cheap nodes evaluated, "
                f"{expensive} expensive nodes not run")
 
 

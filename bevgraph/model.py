@@ -145,6 +145,18 @@ class Model:
         """Stages ``(subsystem, nodes)`` in the order the models must run (see Graph.stages)."""
         return self.graph.stages(targets)
 
+    def nodes(self) -> list[Node]:
+        """Every node of this profile (the CLI's ``nodes``)."""
+        return [self.graph.nodes[n] for n in self.graph.names()]
+
+    def check(self) -> tuple[int, int]:
+        """Evaluate every node that needs no expensive node (the CLI's ``check``); returns
+        (cheap nodes evaluated, expensive nodes not run). Raises on the first bad value."""
+        cheap = [n for n in self.graph.names() if not self._is_costly(n)]
+        for n in cheap:
+            self.value(n)
+        return len(cheap), sum(node.expensive for node in self.graph.nodes.values())
+
     def outputs(self) -> list[str]:
         """The headline outputs, then every requirement check (and margin) of this profile."""
         names = [self.graph.resolve(n) for n in self.spec.outputs if self._present(n)]
