@@ -39,7 +39,7 @@ _REGIME_PASSES = 8  # bound on the regime updates of the instant load transfer
 _EVENT_ITERATIONS = 60  # regula falsi iterations locating the arrival at the cut-off speed
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _locate(bp, x):
     """Prelookup with clipping (L §4.2): index and fraction; (N-2, 1) at or above the last point."""
     n = bp.size
@@ -56,7 +56,7 @@ def _locate(bp, x):
     return i, (x - bp[i]) / (bp[i + 1] - bp[i])
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def peak_torque(peak_speed, peak_torque_, omega, omega_max):
     """Available torque [N*m]: the peak curve with end values held, exactly 0 above omega_max."""
     if not -omega >= -omega_max:  # the legacy switch compares -omega with -omega_max
@@ -67,7 +67,7 @@ def peak_torque(peak_speed, peak_torque_, omega, omega_max):
     return (peak_torque_[i + 1] - peak_torque_[i]) * f + peak_torque_[i]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def efficiency(map_torque, map_speed, table, torque, omega):
     """Bilinear lookup of table[torque, speed], both inputs clipped to the grid (L §4.2)."""
     i, fi = _locate(map_torque, torque)
@@ -77,7 +77,7 @@ def efficiency(map_torque, map_speed, table, torque, omega):
     return (hi - lo) * fj + lo
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _reference(p, cyc_t, cyc_v, t):
     """Driver reference speed [m/s]: constant, or the cycle at t mod period, first value held."""
     if p[USE_CYCLE] == 0.0:
@@ -89,7 +89,7 @@ def _reference(p, cyc_t, cyc_v, t):
     return (cyc_v[i + 1] - cyc_v[i]) * f + cyc_v[i]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def normal_loads(p, a_load):
     """Front and rear normal loads [N] at acceleration a_load (L §4.3)."""
     fz1 = (p[MG_COS_B] - p[MG_SIN_H] - p[M_H] * a_load) / p[WHEELBASE]
@@ -97,7 +97,7 @@ def normal_loads(p, a_load):
     return fz1, fz2
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _acceleration(p, d1, d2, a_load, moving, drag):
     """Vehicle acceleration [m/s^2] with the normal loads of acceleration a_load (L §4.4-4.5)."""
     fz1, fz2 = normal_loads(p, a_load)
@@ -107,13 +107,13 @@ def _acceleration(p, d1, d2, a_load, moving, drag):
     return (f1 + f2 - roll - drag - p[GRADE_FORCE]) * p[MASS_EFF_INV]
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _regime(force, limit):
     """+1 / -1 where the traction limit clips the axle force, 0 where it passes."""
     return 1.0 if force > limit else (-1.0 if force < -limit else 0.0)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _instant_acceleration(p, d1, d2, moving, drag, guess):
     """Solve a = acceleration(a), the loads following the current acceleration (C 9).
 
@@ -138,7 +138,7 @@ def _instant_acceleration(p, d1, d2, moving, drag, guess):
     return a
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def drive_for_force(target, limit_front, limit_rear, front_on, rear_on):
     """Smallest drive force per driven axle [N] whose traction-clipped sum is target.
 
@@ -153,7 +153,7 @@ def drive_for_force(target, limit_front, limit_rear, front_on, rear_on):
     return min(target, limit_front if front_on else limit_rear)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
@@ -208,7 +208,8 @@ def _step(p, motor, cyc_t, cyc_v, t, y, dt, a_del, governed, w, y_out):
     """One Bogacki-Shampine step of size dt from (t, y) into y_out (L §2); w: scratch (4, 4).
 
     Returns the outputs v, a, omega, T, eta, P at (t, y) (stage 0, the major-step outputs).
-    One evaluate call site, so numba inlines the plant once.
+    One evaluate call site: the plant is compiled once (LLVM inlines it where it pays; numba's
+    own inline="always" cost 14 s of compile time for no run-time gain).
     """
     f, yst = w[:3], w[3]
     out = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
