@@ -5,27 +5,8 @@ import json
 
 import pytest
 
-from bevgraph.cli import main
 
 FINAL = "models/aue881_final.toml"
-
-
-def run(*args):
-    """Run the console entry point as a user would (one-line errors, exit codes)."""
-    try:
-        main(list(args))
-    except SystemExit as exc:
-        return exc.code
-    return 0
-
-
-@pytest.fixture
-def cli(capsys):
-    def invoke(*args):
-        code = run(*args)
-        out = capsys.readouterr()
-        return code, out.out, out.err
-    return invoke
 
 
 def test_eval_json_contract(cli):

@@ -3,17 +3,9 @@ from __future__ import annotations
 
 import pytest
 
-from bevgraph.cli import main
+from conftest import run_cli as run
 
 SWEEP = "models/aue881_sweep.toml"
-
-
-def run(*args):
-    try:
-        main([str(a) for a in args])
-    except SystemExit as exc:
-        return exc.code
-    return 0
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 import bevgraph
-from bevgraph.cli import main
+from conftest import run_cli as run
 from bevgraph.errors import InputError
 from bevgraph.explore import engine
 from bevgraph.explore.recorder import read_meta, read_results
@@ -22,23 +22,6 @@ SWEEP = "models/aue881_sweep.toml"
 # 3 configurations x 2 motors x 2 batteries x 3 drive ratios = 36 legacy designs
 GRID = ["--grid", "configuration=FWD1,RWD2,AWD2", "--grid", "motor=A,C",
         "--grid", "battery_capacity=30..40:10kWh", "--grid", "drive_ratio=1..3:1"]
-
-
-def run(*args):
-    try:
-        main([str(a) for a in args])
-    except SystemExit as exc:
-        return exc.code
-    return 0
-
-
-@pytest.fixture
-def cli(capsys):
-    def invoke(*args):
-        code = run(*args)
-        out = capsys.readouterr()
-        return code, out.out, out.err
-    return invoke
 
 
 @pytest.fixture(scope="module")
