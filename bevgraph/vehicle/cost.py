@@ -2,13 +2,10 @@
 from __future__ import annotations
 
 from ..node import node
-from .mass import _spec
+from .mass import catalogue_node
 
 
-@node("USD", eq="catalogue")
-def motor_pair_cost(motor_map):
-    """Cost of one motor + inverter pair."""
-    return _spec(motor_map, "pair_cost")
+motor_pair_cost = catalogue_node("pair_cost", "USD", "Cost of one motor + inverter pair.", __name__, "motor_pair_cost")
 
 
 @node("USD", inputs={"gearbox_low_cost": "USD", "gearbox_high_cost": "USD"}, eq="high ? $7500 : $4000")

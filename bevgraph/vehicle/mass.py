@@ -34,28 +34,23 @@ def _spec(motor_map: MotorMap, key: str) -> float:
                          f"add it there or pin the node with --set") from None
 
 
-@node("kg", eq="catalogue")
-def motor_mass(motor_map):
-    """Mass of one motor."""
-    return _spec(motor_map, "motor_mass")
+def catalogue_node(key: str, unit: str, description: str, module: str = __name__, name: str | None = None):
+    """A node (``name``, default ``key``, defined in ``module``) reading one catalogue value from
+    the motor file's header."""
+
+    def read(motor_map):
+        return _spec(motor_map, key)
+
+    read.__name__ = read.__qualname__ = name or key
+    read.__doc__ = description
+    read.__module__ = module
+    return node(unit, eq=f"catalogue: {key} (motor file header)")(read)
 
 
-@node("kg", eq="catalogue")
-def inverter_mass(motor_map):
-    """Mass of one inverter."""
-    return _spec(motor_map, "inverter_mass")
-
-
-@node("m", eq="catalogue")
-def motor_diameter(motor_map):
-    """Motor cylinder diameter."""
-    return _spec(motor_map, "motor_diameter")
-
-
-@node("m", eq="catalogue")
-def inverter_height(motor_map):
-    """Inverter box height."""
-    return _spec(motor_map, "inverter_height")
+motor_mass = catalogue_node("motor_mass", "kg", "Mass of one motor.")
+inverter_mass = catalogue_node("inverter_mass", "kg", "Mass of one inverter.")
+motor_diameter = catalogue_node("motor_diameter", "m", "Motor cylinder diameter.")
+inverter_height = catalogue_node("inverter_height", "m", "Inverter box height (length x height x width).")
 
 
 @node("N*m", eq="max of the peak-torque curve")
