@@ -49,7 +49,8 @@ def test_time_and_flags(final):
     assert final.value("accel_0_100") == pytest.approx(6.15, abs=1e-12)  # 123 steps of 0.05 s
     assert final.value("slope_ok") is True and abs(final.value("slope_speed_error")) < 1e-12
     assert final.value("skidpad_ok") is True
-    assert final.value("skidpad_diameter") / 2 == pytest.approx(49.97360, rel=1e-6)
+    assert final.value("skidpad_radius") == pytest.approx(49.97360, rel=1e-6)  # 49.9736 m
+    assert final.value("skidpad_diameter") == 2 * final.value("skidpad_radius")
     assert final.unit("rail_deflection") == "m" and final.unit("top_speed") == "km/h"
 
 

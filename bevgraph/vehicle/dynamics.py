@@ -63,12 +63,12 @@ def skidpad_run_speed_search(bicycle_model, skidpad_steer, skidpad_start_speed, 
 
 
 @node(None, name="skidpad_run", profile="corrected",
-      inputs={"skidpad_steer": "deg", "skidpad_radius": "m", "skidpad_lateral_accel": "gee", "gravity": "m/s**2"},
+      inputs={"skidpad_steer": "deg", "skidpad_circle_radius": "m", "skidpad_lateral_accel": "gee", "gravity": "m/s**2"},
       eq="steady state on the 50 m circle at 0.8 g; speed root-found at the legacy steer")
-def skidpad_run_steady_state(bicycle_model, skidpad_steer, skidpad_radius, skidpad_lateral_accel,
+def skidpad_run_steady_state(bicycle_model, skidpad_steer, skidpad_circle_radius, skidpad_lateral_accel,
                              friction_coefficient, gravity):
     """Steady-state skidpad check with friction limits (corrected.md 13)."""
-    return lateral.corrected_skidpad(bicycle_model, skidpad_steer, radius=skidpad_radius,
+    return lateral.corrected_skidpad(bicycle_model, skidpad_steer, radius=skidpad_circle_radius,
                                      lateral_g=skidpad_lateral_accel, friction=friction_coefficient, g=gravity)
 
 
@@ -95,6 +95,18 @@ def skidpad_diameter_mean_radius(skidpad_run):
 def skidpad_diameter_steady(skidpad_run):
     """Steady-state path diameter at the skidpad speed."""
     return skidpad_run.skidpad_diameter
+
+
+@node("m", name="skidpad_radius", profile="legacy", eq="mean 3-point radius of the 1000 s run, samples 50..N-1")
+def skidpad_radius_mean(skidpad_run):
+    """Skidpad radius as the legacy procedure measured it (the report's 49.9736 m)."""
+    return skidpad_run.radius
+
+
+@node("m", name="skidpad_radius", profile="corrected", eq="R_ss at the root-found speed")
+def skidpad_radius_steady(skidpad_run):
+    """Steady-state path radius at the skidpad speed."""
+    return skidpad_run.skidpad_diameter / 2
 
 
 @node("m/s**2", name="lateral_accel_max", profile="legacy", eq="max |v'| over the log (Q9: not a_y)")

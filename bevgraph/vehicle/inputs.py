@@ -143,7 +143,7 @@ INPUTS = [
     Input("skidpad_start_speed", "m/s", 30.0, "first speed of the skidpad speed search (main 30, sweep 39)", bounds=(0.5, 200.0)),
     Input("skidpad_speed_step", "m/s", 0.5, "speed step of the legacy skidpad search", bounds=(0.001, 10.0)),
     Input("skidpad_max_steps", "", 200.0, "bound on the legacy skidpad search steps", bounds=(1.0, 10000.0)),
-    Input("skidpad_radius", "m", 50.0, "skidpad radius (100 m diameter)", bounds=(1.0, 1000.0)),
+    Input("skidpad_circle_radius", "m", 50.0, "radius of the skidpad circle (100 m diameter)", bounds=(1.0, 1000.0)),
     Input("skidpad_lateral_accel", "gee", 0.8, "required lateral acceleration on the skidpad", bounds=(0.0, 3.0)),
     Input("friction_coefficient", "", 0.9, "tyre-road friction coefficient", bounds=(0.05, 3.0)),
     # -- longitudinal
