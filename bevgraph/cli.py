@@ -43,7 +43,37 @@ def model_options(fn):
     return fn
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class UserError(click.ClickException):
+    """A BevgraphError on its way out: one line on stderr, exit 2 (bad input) or 1 (failed run)."""
+
+    def __init__(self, message: str, exit_code: int = 2):
+        super().__init__(message)
+        self.exit_code = exit_code
+
+    def show(self, file=None) -> None:
+        click.echo(f"bevgraph: error: {self.format_message()}", err=True)
+
+
+class Cli(click.Group):
+    """The command group; turns every error of a command into a UserError (no traceback)."""
+
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except (click.ClickException, click.exceptions.Exit, click.Abort, KeyboardInterrupt):
+            raise
+        except BevgraphError as exc:
+            if os.environ.get("BEVGRAPH_DEBUG"):
+                raise
+            raise UserError(str(exc), 1 if isinstance(exc, NodeEvaluationError) else 2) from None
+        except Exception as exc:  # a bug: still one line, with a hint how to see more
+            if os.environ.get("BEVGRAPH_DEBUG"):
+                raise
+            raise UserError(f"internal error: {type(exc).__name__}: {exc} (BEVGRAPH_DEBUG=1 shows the traceback)",
+                            1) from None
+
+
+@click.group(cls=Cli, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="bevgraph")
 def cli():
     """bevgraph: battery-electric-vehicle concept design as an equation graph with units."""
@@ -164,7 +194,7 @@ register_exploration(cli)
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Console entry point: one-line errors, never a traceback (unless BEVGRAPH_DEBUG is set)."""
+    """Console entry point: one-line errors (usage errors too), never a traceback."""
     try:
         cli.main(args=argv, prog_name="bevgraph", standalone_mode=False)
     except click.exceptions.Exit as exc:
@@ -172,19 +202,12 @@ def main(argv: list[str] | None = None) -> None:
     except click.exceptions.Abort:
         click.echo("bevgraph: aborted", err=True)
         sys.exit(130)
+    except UserError as exc:
+        exc.show()
+        sys.exit(exc.exit_code)
     except click.ClickException as exc:
         click.echo(f"bevgraph: error: {exc.format_message()}", err=True)
         sys.exit(exc.exit_code)
-    except BevgraphError as exc:
-        if os.environ.get("BEVGRAPH_DEBUG"):
-            raise
-        click.echo(f"bevgraph: error: {exc}", err=True)
-        sys.exit(1 if isinstance(exc, NodeEvaluationError) else 2)
     except KeyboardInterrupt:
         click.echo("bevgraph: interrupted", err=True)
         sys.exit(130)
-    except Exception as exc:  # a bug: still one line, with a hint how to see more
-        if os.environ.get("BEVGRAPH_DEBUG"):
-            raise
-        click.echo(f"bevgraph: internal error: {type(exc).__name__}: {exc} (BEVGRAPH_DEBUG=1 shows the traceback)", err=True)
-        sys.exit(1)

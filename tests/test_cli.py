@@ -106,3 +106,18 @@ def test_nodes_graph_and_check(cli):
     assert code == 0 and '"rail_beam" -> "rail_max_moment";' in out
     code, out, _ = cli("check", "--model", "models/aue881_sweep.toml")
     assert code == 0 and out.startswith("ok: aue881_sweep [legacy]")
+
+
+def test_through_clicks_test_runner():
+    from click.testing import CliRunner
+
+    from bevgraph.cli import cli as group
+
+    runner = CliRunner()
+    ok = runner.invoke(group, ["eval", "cost", "mass", "--format", "csv", "--profile", "legacy"])
+    assert ok.exit_code == 0 and "cost,44418.592998" in ok.output and "mass,1539.8836992,kg" in ok.output
+    bad = runner.invoke(group, ["eval", "--set", "battery_capacity=40kg"])
+    assert bad.exit_code == 2
+    assert bad.stderr.strip() == "bevgraph: error: battery_capacity: '40kg' is in kg, which is not convertible to kWh"
+    unknown = runner.invoke(group, ["explain", "mas"])
+    assert unknown.exit_code == 2 and "did you mean 'mass'?" in unknown.stderr
