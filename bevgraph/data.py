@@ -130,7 +130,8 @@ def write_motor(motor: MotorMap, path: Path, source: str = "") -> None:
     lines = ["# bevgraph motor map v1", f"# name: {motor.name}"]
     if source:
         lines.append(f"# source: {source}")
-    lines += [f"# {key}: {value}" for key, value in motor.specs.items()]
+    lines += [f"# {key}{f' [{SPEC_UNITS[key]}]' if SPEC_UNITS.get(key) else ''}: {value}"
+              for key, value in motor.specs.items()]
     lines.append("[peak_torque] rad/s N*m")
     lines += [f"{_fmt(w)} {_fmt(t)}" for w, t in zip(motor.peak_speed, motor.peak_torque)]
     lines.append("[map_speed] rad/s")
@@ -219,16 +220,24 @@ def read_motor(path: str | Path, name: str | None = None) -> MotorMap:
 
 SPEC_KEYS = {"motor_mass": float, "inverter_mass": float, "pair_cost": float, "motor_diameter": float,
              "inverter_height": float, "legacy_gearbox": str}
+SPEC_UNITS = {"motor_mass": "kg", "inverter_mass": "kg", "pair_cost": "USD", "motor_diameter": "m",
+              "inverter_height": "m"}
 
 
 def _specs(header: dict[str, str]) -> dict:
+    """Catalogue values of a motor file's header, ``# key [unit]: value`` (units must match)."""
     out = {}
-    for key, kind in SPEC_KEYS.items():
-        if key in header:
-            try:
-                out[key] = kind(header[key])
-            except ValueError:
-                raise DataError(f"motor header {key}: cannot read {header[key]!r}") from None
+    for raw_key, text in header.items():
+        key, _, unit = raw_key.partition("[")
+        key, unit = key.strip(), unit.rstrip("]").strip()
+        if key not in SPEC_KEYS:
+            continue
+        if unit != SPEC_UNITS.get(key, ""):
+            raise DataError(f"motor header {key}: unit [{unit}] given, [{SPEC_UNITS.get(key, '')}] expected")
+        try:
+            out[key] = SPEC_KEYS[key](text)
+        except ValueError:
+            raise DataError(f"motor header {key}: cannot read {text!r}") from None
     return out
 
 

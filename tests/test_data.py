@@ -55,3 +55,14 @@ def test_user_files_are_inputs(tmp_path):
     bad.write_text("[trace] s m\n0 0\n")
     with pytest.raises(DataError, match="units s m, expected s km/h"):
         read_cycle(bad)
+
+
+def test_motor_header_units_are_checked(tmp_path):
+    text = (ROOT / "data" / "motors" / "A.txt").read_text()
+    good = tmp_path / "mine.txt"
+    good.write_text(text.replace("# motor_mass [kg]: 85.0", "# motor_mass [kg]: 90.0"))
+    assert read_motor(good).specs["motor_mass"] == 90.0
+    bad = tmp_path / "bad.txt"
+    bad.write_text(text.replace("# motor_mass [kg]: 85.0", "# motor_mass [lb]: 187"))
+    with pytest.raises(DataError, match=r"motor_mass: unit \[lb\] given, \[kg\] expected"):
+        read_motor(bad)
