@@ -20,7 +20,7 @@ import numpy as np
 from .cache import ResultCache, cache_key
 from .errors import BevgraphError, GraphError, InputError, NodeEvaluationError, UnitError, UnknownNodeError
 from .node import Node
-from .units import Quantity, conversion_factor, fmt_unit, parse_unit, same_dimension, to_si
+from .units import Quantity, conversion_factor, fmt_unit, parse_quantity, parse_unit, same_dimension, to_si
 
 
 def closest(name: str, candidates: Iterable[str]) -> str:
@@ -201,6 +201,8 @@ class Session:
             value = node.parse(raw)
         elif node.unit is not None and not isinstance(raw, (bool, np.bool_)):
             value = self._pin(node, raw)
+        elif isinstance(raw, str) and raw.strip().lower() in ("true", "false"):  # a pinned check
+            value = raw.strip().lower() == "true"
         else:
             value = raw
         self._given[canonical] = (value, origin)
@@ -208,8 +210,7 @@ class Session:
 
     @staticmethod
     def _pin(node: Node, raw: Any) -> float:
-        from .units import parse_quantity
-
+        """A computed node set by hand (its ancestors are then not evaluated)."""
         try:
             value = parse_quantity(raw, node.unit)
         except UnitError as exc:
