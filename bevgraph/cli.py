@@ -190,6 +190,67 @@ def check(model, profile, sets):
                f"{expensive} expensive nodes not run")
 
 
+DIFF_OUTPUTS = ("profit", "cost", "mass", "rail_stress", "rail_deflection", "cg_ratio", "cg_height", "top_speed",
+                "accel_0_100", "range", "kus", "skidpad_diameter", "spring_rate_front")
+
+
+@cli.command()
+@click.argument("outputs", nargs=-1)
+@click.option("--model", type=click.Path(dir_okay=False), help="Model file (default: the final design).")
+@click.option("--base", default="legacy", show_default=True, help="Profile to start from.")
+@click.option("--other", default="corrected", show_default=True, help="Profile whose variants are switched in.")
+@click.option("--set", "sets", multiple=True, metavar="NAME=VALUE")
+@click.option("--all", "show_all", is_flag=True, help="Also list corrections that move none of the outputs.")
+@click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table", show_default=True)
+def diff(outputs, model, base, other, sets, show_all, fmt):
+    """What each correction moves: OUTPUTS under BASE, then with one correction (node variant,
+    or a group that shares data) switched to OTHER at a time, then under OTHER."""
+    from .compare import compare
+
+    c = compare(model, list(outputs or DIFF_OUTPUTS), base, other, values=parse_sets(sets))
+    base_values = c.rows[0][1]
+    if fmt == "json":
+        import json
+
+        click.echo(json.dumps({"base": c.base, "other": c.other, "units": c.units, "errors": c.errors,
+                               "rows": [{"correction": label, "nodes": c.groups.get(label, []),
+                                         "values": {o: report.plain(v)[0] for o, v in vals.items()}}
+                                        for label, vals in c.rows]}, indent=2))
+        return
+    if fmt == "csv":
+        click.echo(",".join(["correction", *c.outputs]))
+        for label, vals in c.rows:
+            click.echo(",".join([label, *(str(report.plain(vals.get(o))[0] or "") for o in c.outputs)]))
+        return
+    header = ["correction", *(f"{o} [{report.fmt_unit(c.units[o])}]" if report.fmt_unit(c.units[o]) else o
+                              for o in c.outputs)]
+    table = []
+    for i, (label, vals) in enumerate(c.rows):
+        absolute = i in (0, len(c.rows) - 1)
+        if label in c.errors:
+            table.append([label, f"fails: {c.errors[label]}"])
+            continue
+        cells = []
+        moved = False
+        for o in c.outputs:
+            v, b = vals.get(o), base_values.get(o)
+            if absolute or not isinstance(v, (int, float)) or isinstance(v, bool):
+                cells.append(report.fmt_value(v))
+            else:
+                delta = v - b
+                if abs(delta) <= 1e-12 * max(1.0, abs(b)):  # rounding noise of a reordered sum
+                    cells.append("·")
+                else:
+                    moved = True
+                    cells.append(f"{delta:+.4g}")
+        if absolute or moved or show_all:
+            table.append([label if absolute else f"  {label}", *cells])
+    widths = [max(len(r[k]) for r in [header, *table] if k < len(r)) for k in range(len(header))]
+    click.echo(f"{c.base} -> {c.other}: one correction at a time (changes against {c.base}; · = unchanged)")
+    for r in [header, *table]:
+        click.echo("  ".join(cell.rjust(w) if k else cell.ljust(w) for k, (cell, w) in enumerate(zip(r, widths))))
+
+
 register_exploration(cli)
 
 

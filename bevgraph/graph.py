@@ -32,9 +32,14 @@ def closest(name: str, candidates: Iterable[str]) -> str:
 class Graph:
     """The nodes of one profile, as a validated networkx DiGraph (edge: dependency -> user)."""
 
-    def __init__(self, nodes: Iterable[Node], profile: str):
-        self.profile = profile
-        self.nodes: dict[str, Node] = self._select_variants(nodes, profile)
+    def __init__(self, nodes: Iterable[Node], profile: str, switched: dict[str, str] | None = None):
+        """``switched`` maps node names to another profile whose variant they use (for diffs
+        that move one correction at a time); the label ``profile`` then names the mix."""
+        nodes = list(nodes)
+        self.switched = dict(switched or {})
+        self.base_profile = profile
+        self.profile = profile + "".join(f"+{n}={p}" for n, p in sorted(self.switched.items()))
+        self.nodes: dict[str, Node] = self._select_variants(nodes, profile, self.switched)
         self.aliases: dict[str, str] = {}
         for n in self.nodes.values():
             for a in n.aliases:
@@ -64,10 +69,10 @@ class Graph:
             n.name: tuple(self._si_factor(n, dep) for dep in n.deps) for n in self.nodes.values() if n.expensive}
 
     @staticmethod
-    def _select_variants(nodes: Iterable[Node], profile: str) -> dict[str, Node]:
+    def _select_variants(nodes: list[Node], profile: str, switched: dict[str, str]) -> dict[str, Node]:
         chosen: dict[str, Node] = {}
         for n in nodes:
-            if n.profile not in (None, profile):
+            if n.profile not in (None, switched.get(n.name, profile)):
                 continue
             prev = chosen.get(n.name)
             if prev is not None:
@@ -76,6 +81,17 @@ class Graph:
                 if n.profile is None:  # a profile-specific variant wins over the common one
                     continue
             chosen[n.name] = n
+        # a switched variant may need nodes only its own profile has: bring them in too
+        by_name = {(n.name, n.profile): n for n in nodes}
+        missing = [d for n in chosen.values() if n.name in switched for d in n.deps]
+        while missing:
+            dep = missing.pop()
+            if dep in chosen:
+                continue
+            extra = next((by_name[(dep, p)] for p in set(switched.values()) if (dep, p) in by_name), None)
+            if extra is not None:
+                chosen[dep] = extra
+                missing.extend(extra.deps)
         return chosen
 
     def _edge(self, user: Node, dep: str) -> tuple[str, float | None]:
@@ -280,8 +296,9 @@ class Session:
         if node.expensive and self.cache is not None:
             si = [a if f is None or isinstance(a, (bool, np.bool_)) else a * f
                   for a, f in zip(args, self.graph.si_factors[node.name])]
-            key = cache_key(node.name, f"{node.version}:{self.code_version}", self.graph.profile,
-                            dict(zip(node.deps, si)))
+            # the variant is part of the key: a diff's mixed graph may run another profile's variant
+            key = cache_key(node.name, f"{node.version}:{node.variant}:{self.code_version}",
+                            self.graph.base_profile, dict(zip(node.deps, si)))
             hit, value = self.cache.get(key)
             if hit:
                 return value, "cache"

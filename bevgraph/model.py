@@ -183,11 +183,12 @@ class Model:
 
 def load(path: str | Path | None = None, profile: str | None = None, *,
          nodes: Callable[[], list[Node]] | None = None, cache: bool | ResultCache = True,
-         set: dict[str, Any] | None = None) -> Model:
+         set: dict[str, Any] | None = None, switched: dict[str, str] | None = None) -> Model:
     """Load a model file (default: the final design) under a profile (default: the file's, else corrected).
 
     ``nodes`` supplies the node definitions (default: the BEV model); ``cache`` may be False
-    (memory only), True (``BEVGRAPH_CACHE_DIR`` or the user cache) or a ResultCache.
+    (memory only), True (``BEVGRAPH_CACHE_DIR`` or the user cache) or a ResultCache;
+    ``switched`` makes named nodes use another profile's variant (see Graph).
     """
     if nodes is None:
         from .vehicle import all_nodes as nodes
@@ -198,7 +199,7 @@ def load(path: str | Path | None = None, profile: str | None = None, *,
         spec = read_model_file(path)
     profile = profile or spec.profile or "corrected"
     profile_spec = read_profile(profile)  # validates the profile name
-    graph = build_graph(nodes, profile)
+    graph = build_graph(nodes, profile, switched)
     if cache is True:
         store = ResultCache(default_cache_dir())
     elif cache is False:
@@ -228,12 +229,12 @@ def _all_names(nodes: Callable[[], list[Node]]) -> frozenset[str]:
     return frozenset(name for n in nodes() for name in (n.name, *n.aliases))
 
 
-_GRAPHS: dict[tuple[Callable, str], Graph] = {}
+_GRAPHS: dict[tuple, Graph] = {}
 
 
-def build_graph(nodes: Callable[[], list[Node]], profile: str) -> Graph:
-    """The validated graph of a profile, built once per process."""
-    key = (nodes, profile)
+def build_graph(nodes: Callable[[], list[Node]], profile: str, switched: dict[str, str] | None = None) -> Graph:
+    """The validated graph of a profile (optionally with switched variants), built once per process."""
+    key = (nodes, profile, tuple(sorted((switched or {}).items())))
     if key not in _GRAPHS:
-        _GRAPHS[key] = Graph(nodes(), profile)
+        _GRAPHS[key] = Graph(nodes(), profile, switched)
     return _GRAPHS[key]

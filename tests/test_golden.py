@@ -63,3 +63,25 @@ def test_rounded_inputs_give_the_other_published_profit(final):
     m = bevgraph.load("models/aue881_final.toml", profile="legacy", cache=False)
     m.set(range="162.62 km", top_speed="341.98 km/h")
     assert m.value("profit") == pytest.approx(1.93416e9, rel=1e-5)
+
+
+def test_diff_attributes_the_q1_numbers_to_the_motor_count_correction():
+    """legacy-static-lateral.md Q1: with the intended loads alone, stress 216.26 MPa, CG 0.622,
+    Kus 0.066, springs 11,312 / 26,808, skidpad V 47.5 m/s and diameter 99.048."""
+    from bevgraph.compare import compare
+
+    outputs = ["rail_stress", "cg_ratio", "kus", "spring_rate_front", "spring_rate_rear", "skidpad_speed",
+               "skidpad_diameter", "profit"]
+    c = compare("models/aue881_final.toml", outputs)
+    rows = dict(c.rows)
+    assert c.rows[0][0] == "legacy" and c.rows[-1][0] == "corrected" and not c.errors
+    q1 = rows["rear_axle_motors"]
+    assert q1["rail_stress"] == pytest.approx(216.26, abs=0.005)
+    assert q1["cg_ratio"] == pytest.approx(0.622, abs=5e-4)
+    assert q1["kus"] == pytest.approx(0.066, abs=5e-4)
+    assert (q1["spring_rate_front"], q1["spring_rate_rear"]) == (pytest.approx(11312, abs=0.5), pytest.approx(26808, abs=0.5))
+    assert q1["skidpad_speed"] == 47.5 and q1["skidpad_diameter"] == pytest.approx(99.048, abs=0.03)
+    corrected = bevgraph.load("models/aue881_final.toml", profile="corrected", cache=False)
+    assert rows["corrected"]["profit"] == corrected.value("profit")
+    assert rows["corrected"]["kus"] == pytest.approx(corrected.value("kus") / 9.81, rel=1e-12)  # shown in deg/(m/s²)
+    assert rows["rail_beam"]["rail_stress"] == pytest.approx(207.92, abs=0.005)  # exact beam alone (Q4)
