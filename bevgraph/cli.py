@@ -109,10 +109,12 @@ def eval_cmd(nodes, model, profile, sets, no_cache, fmt):
 @click.argument("node")
 @model_options
 @click.option("--depth", type=click.IntRange(min=0), help="Show at most this many levels.")
-def explain(node, model, profile, sets, no_cache, depth):
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
+def explain(node, model, profile, sets, no_cache, depth, fmt):
     """The dependency tree of NODE with values, units, origins and formulas."""
     m = open_model(model, profile, sets, no_cache)
-    click.echo(report.explain_text(m.explain(node, depth)))
+    tree = m.explain(node, depth)
+    click.echo(report.explain_json(tree) if fmt == "json" else report.explain_text(tree))
 
 
 @cli.command()

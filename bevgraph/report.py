@@ -133,6 +133,25 @@ def explain_text(tree: Explanation) -> str:
     return "\n".join(lines)
 
 
+def explain_json(tree: Explanation) -> str:
+    """The explain tree as JSON: each node's value (as in eval's JSON), unit, origin, formula,
+    variant, seconds and children."""
+
+    def as_dict(item: Explanation) -> dict[str, Any]:
+        value, reason = plain(item.value)
+        out: dict[str, Any] = {"name": item.name, "value": value, "unit": item.unit, "origin": item.origin,
+                               "equation": item.equation, "variant": item.variant, "seconds": item.seconds,
+                               "description": item.description}
+        if reason:
+            out["reason"] = reason
+        if item.repeated or item.truncated:
+            out["repeated" if item.repeated else "truncated"] = True
+        out["children"] = [as_dict(c) for c in item.children]
+        return out
+
+    return json.dumps(as_dict(tree), indent=2)
+
+
 def graph_dot(graph: Graph, names: set[str]) -> str:
     lines = ["digraph bevgraph {", "  rankdir=LR;", "  node [shape=box, fontsize=10];"]
     for n in sorted(names):

@@ -121,3 +121,14 @@ def test_through_clicks_test_runner():
     assert bad.stderr.strip() == "bevgraph: error: battery_capacity: '40kg' is in kg, which is not convertible to kWh"
     unknown = runner.invoke(group, ["explain", "mas"])
     assert unknown.exit_code == 2 and "did you mean 'mass'?" in unknown.stderr
+
+
+def test_explain_json_is_the_tree(cli):
+    code, out, err = cli("explain", "cost", "--depth", "1", "--format", "json", "--profile", "legacy")
+    assert code == 0, err
+    tree = json.loads(out)
+    assert tree["name"] == "cost" and tree["unit"] == "USD" and tree["value"] == pytest.approx(44418.59, rel=1e-6)
+    children = {c["name"]: c for c in tree["children"]}
+    assert children["battery_capacity"]["origin"] == "aue881_final.toml" and children["battery_capacity"]["value"] == 40.0
+    assert children["electronics_cost"]["origin"] == "default"
+    assert children["gearbox_cost"]["truncated"] is True and children["differentials_cost"]["children"] == []
