@@ -192,10 +192,6 @@ def check(model, profile, sets):
                f"{expensive} expensive nodes not run")
 
 
-DIFF_OUTPUTS = ("profit", "cost", "mass", "rail_stress", "rail_deflection", "cg_ratio", "cg_height", "top_speed",
-                "accel_0_100", "range", "kus", "skidpad_diameter", "spring_rate_front")
-
-
 @cli.command()
 @click.argument("outputs", nargs=-1)
 @click.option("--model", type=click.Path(dir_okay=False), help="Model file (default: the final design).")
@@ -205,11 +201,15 @@ DIFF_OUTPUTS = ("profit", "cost", "mass", "rail_stress", "rail_deflection", "cg_
 @click.option("--all", "show_all", is_flag=True, help="Also list corrections that move none of the outputs.")
 @click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table", show_default=True)
 def diff(outputs, model, base, other, sets, show_all, fmt):
-    """What each correction moves: OUTPUTS under BASE, then with one correction (node variant,
-    or a group that shares data) switched to OTHER at a time, then under OTHER."""
+    """What each correction moves: OUTPUTS (default: the model file's `diff_outputs`, else its
+    outputs) under BASE, then with one correction (node variant, or a group that shares data)
+    switched to OTHER at a time, then under OTHER."""
     from .compare import compare
 
-    c = compare(model, list(outputs or DIFF_OUTPUTS), base, other, values=parse_sets(sets))
+    if not outputs:
+        spec = load(model, base, cache=False).spec
+        outputs = spec.diff_outputs or spec.outputs
+    c = compare(model, list(outputs), base, other, values=parse_sets(sets))
     base_values = c.rows[0][1]
     if fmt == "json":
         import json

@@ -36,6 +36,7 @@ class ModelFile:
     profile: str | None = None
     outputs: list[str] = field(default_factory=list)
     not_checked: list[str] = field(default_factory=list)
+    diff_outputs: list[str] = field(default_factory=list)
     values: dict[str, Any] = field(default_factory=dict)
     sweep: dict[str, Any] = field(default_factory=dict)
 
@@ -68,15 +69,14 @@ def read_model_file(path: str | Path) -> ModelFile:
             if key in values:
                 raise ModelFileError(f"{path}: {key!r} is given twice")
             values[key] = value
-    outputs = head.get("outputs", [])
-    if not (isinstance(outputs, list) and all(isinstance(o, str) for o in outputs)):
-        raise ModelFileError(f"{path}: [model] outputs must be a list of node names")
-    not_checked = head.get("not_checked", [])
-    if not (isinstance(not_checked, list) and all(isinstance(o, str) for o in not_checked)):
-        raise ModelFileError(f"{path}: [model] not_checked must be a list of requirement names")
+    lists = {}
+    for key in ("outputs", "diff_outputs", "not_checked"):
+        value = head.get(key, [])
+        if not (isinstance(value, list) and all(isinstance(o, str) for o in value)):
+            raise ModelFileError(f"{path}: [model] {key} must be a list of names")
+        lists[key] = value
     return ModelFile(path=path, name=str(head.get("name", path.stem)), description=str(head.get("description", "")),
-                     profile=head.get("profile"), outputs=outputs, not_checked=not_checked, values=values,
-                     sweep=doc.get("sweep", {}))
+                     profile=head.get("profile"), values=values, sweep=doc.get("sweep", {}), **lists)
 
 
 def profile_names() -> list[str]:
@@ -216,7 +216,7 @@ def load(path: str | Path | None = None, profile: str | None = None, *,
                 raise ModelFileError(f"{origin}: unknown node {name!r}{closest(name, graph.names())}")
             model.set({name: raw}, origin=origin)
     known = _all_names(nodes)
-    for name in spec.outputs:  # a node of another profile is skipped, a typo is an error
+    for name in [*spec.outputs, *spec.diff_outputs]:  # another profile's node is skipped, a typo is an error
         if name not in known and not model._present(name):
             raise ModelFileError(f"{where}: unknown output {name!r}{closest(name, graph.names())}")
     if set:
