@@ -60,7 +60,8 @@ def summary(res) -> str:
     if isinstance(res, lon.AccelRun):
         return f"0-100 {res.accel_0_100:.4f} s"
     if isinstance(res, lon.RangeRun):
-        return f"range {res.range / 1000:.4f} km, {res.laps_skipped} laps jumped, {res.trace.time.size} steps run"
+        return (f"range {res.range / 1000:.4f} km, {res.laps_skipped} laps jumped, {res.laps_replayed} replayed, "
+                f"{res.trace.time.size} steps logged")
     if isinstance(res, lon.SlopeRun):
         return f"error {res.error:.2e} m/s, passed {res.passed}"
     if isinstance(res, lon.TopSpeed):

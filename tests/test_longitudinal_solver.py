@@ -126,6 +126,28 @@ def test_legacy_lap_jump_matches_full_run(motors, us06, label, motor, kwargs, ti
         assert fast.lap_distance == pytest.approx(us06.distance, rel=1e-9)  # integral of e over a lap is 0
 
 
+@pytest.mark.parametrize("legacy, motor, kwargs", [
+    (True, "A", {}), (False, "A", {}), (False, "B", dict(configuration="RWD2", drive_ratio=8.0, battery_kwh=75.0)),
+    (True, "C", dict(configuration="AWD4", drive_ratio=10.0, battery_kwh=120.0)),
+])
+def test_last_lap_replay_matches_simulation(motors, us06, monkeypatch, legacy, motor, kwargs):
+    """The last lap replayed from the repeated lap's log = the last lap simulated again."""
+    veh = design(legacy=legacy, **kwargs)
+    run = (lambda: legacy_range_run(veh, motors[motor], us06, 0.05)) if legacy else \
+        (lambda: range_run(veh, motors[motor], us06))
+    fast = run()
+    monkeypatch.setattr(lon, "_replay_lap", lambda *args: (None, None))  # simulate the last lap
+    slow = run()
+    assert fast.laps_replayed == 1 and slow.laps_replayed == 0 and fast.laps_skipped == slow.laps_skipped
+    assert fast.stop_reason == slow.stop_reason == "battery"
+    for name in ("range", "energy_used", "end_time"):
+        assert getattr(fast, name) == pytest.approx(getattr(slow, name), rel=1e-12)
+    assert fast.trace.time.size == slow.trace.time.size
+    np.testing.assert_array_equal(fast.trace.time, slow.trace.time)
+    np.testing.assert_allclose(fast.trace.energy, slow.trace.energy, rtol=1e-12)
+    np.testing.assert_allclose(fast.trace.distance, slow.trace.distance, rtol=1e-12)
+
+
 def test_never_reaches_100_and_cutoff_limited(motors):
     """B at DR 10 cuts off at 79.6 km/h: legacy 1 s placeholder and a sampled maximum above
     the cut-off; corrected inf and exactly the cut-off speed."""

@@ -50,9 +50,13 @@ inputs and non-finite states raise :class:`SimulationError`.
 
 Range runs use the cycle's periodicity: once the state that feeds back (v, I, a_del) at a lap
 boundary repeats the previous boundary, the whole laps left before the battery is empty are
-added in one jump (energy and distance of the repeated lap) and only the last lap is simulated,
-which reproduces the full run (tested to 1e-9). A run whose state does not repeat (a legacy car
-winding up its integrator) is simulated in full. The trace then holds the simulated laps only.
+added in one jump (energy and distance of the repeated lap), which reproduces the full run
+(tested to 1e-9). The last lap then starts from the repeated state, so it is the last simulated
+lap shifted in time, energy and distance: it is replayed from that lap's log instead of being
+simulated again (the stop step and the interpolated end located on the shifted log), unless the
+run would not end within it (then it is simulated). A run whose state does not repeat (a legacy
+car winding up its integrator) is simulated in full. The trace then holds the simulated laps and
+the replayed last lap; the skipped laps are a gap in its time.
 """
 from __future__ import annotations
 
@@ -201,8 +205,10 @@ class RangeRun(_Run):
 
     range [m]; energy_used [J]; energy_per_km = energy_used / range [Wh/km]; lap_energy [J]
     and lap_distance [m] of the repeating lap (nan if the state never repeated);
-    laps_skipped: whole laps added by the periodicity jump (0 = fully simulated); end_time:
-    when the run ended [s] (corrected: interpolated). The trace holds only simulated laps.
+    laps_skipped: whole laps added by the periodicity jump (0 = fully simulated); laps_replayed:
+    1 when the last lap was replayed from the log of the repeated lap instead of simulated, else
+    0; end_time: when the run ended [s] (corrected: interpolated). The trace holds the simulated
+    laps and the replayed last lap, not the skipped laps.
     """
 
     range: float
@@ -212,6 +218,7 @@ class RangeRun(_Run):
     lap_distance: float
     laps_skipped: int
     end_time: float
+    laps_replayed: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -346,6 +353,7 @@ class _Outcome:
     lap_energy: float = math.nan
     lap_distance: float = math.nan
     laps_skipped: int = 0
+    laps_replayed: int = 0
 
     @property
     def stop_reason(self) -> str:
@@ -357,7 +365,8 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
 
     With lap_steps, chunks are laps, and once the boundary state (v, I, a_del) repeats, the
     whole laps that remain before the stop are added at once (energy and distance of the
-    repeated lap); the run then continues step by step from the repeated state.
+    repeated lap); the run then ends on the replay of the repeated lap (``_replay_lap``) or, if
+    it does not end within that lap, continues step by step from the repeated state.
     """
     if max_steps < 1:
         raise SimulationError(f"max_steps must be >= 1, got {max_steps!r}")
@@ -381,6 +390,12 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
             if previous is not None and _repeats(previous, s):
                 out.lap_energy, out.lap_distance = s[_k.E] - previous[_k.E], s[_k.X] - previous[_k.X]
                 k = _skip_laps(p, s, k, out, lap_steps, k_stop)
+                if logs[-1].shape[1] == lap_steps:
+                    replay, code = _replay_lap(p, s, k, logs[-1], k_stop, max_steps - simulated)
+                    if replay is not None:
+                        logs.append(replay)
+                        out.code, out.laps_replayed = code, 1
+                        break
             previous = s.copy()
     else:
         out.code = _STEP_LIMIT
@@ -411,6 +426,51 @@ def _skip_laps(p, s, k: int, out: _Outcome, lap_steps: int, k_stop: int) -> int:
         s[prev] += j * step
     out.laps_skipped = j
     return k + j * lap_steps
+
+
+def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int):
+    """End the run on the lap that starts at step k from the boundary state s, replayed from lap.
+
+    lap is the log of the last simulated lap, which started from the state s repeats (v, I,
+    a_del); the lap from s is that trajectory shifted to step k and by s's energy and distance.
+    The stop rules of run_segment are applied to the shifted log: the first step with no useful
+    energy left (with the same interpolation of X_END / T_END) or the stop step. Returns (log of
+    the replayed steps up to the stop, code), and leaves in s the bookkeeping of the stop step
+    (X, E, *_PREV, A_DEL, X_END, T_END; V and I stay those of the boundary); (None, None) and s
+    unchanged when the run would not end within the lap or the step budget (then simulate it).
+
+    The replayed energies E = E_s + (E_lap - E_lap[0]) round differently from a re-simulation
+    (and the repeated state matches only to _REPEAT_TOL), so the stop step could differ from a
+    re-simulation only where E_useful - E_k is within such rounding (~1e-6 J) of 0.
+    """
+    h = p[_k.H]
+    e_lap, x_lap = lap[_k.LOG_E], lap[_k.LOG_X]
+    energy = s[_k.E] + (e_lap - e_lap[0])  # lap differences: exact (Sterbenz) or one rounding
+    steps = k + np.arange(lap.shape[1])
+    battery = (p[_k.E_USEFUL] - energy <= 0.0) if p[_k.BATTERY_STOP] != 0.0 else np.zeros(steps.size, bool)
+    speed = lap[_k.LOG_V] >= p[_k.V_STOP]  # never within the repeated lap, kept for the rule order
+    ends = battery | speed | (steps >= k_stop)
+    j = int(np.argmax(ends))
+    if not ends[j] or j >= budget:
+        return None, None
+    distance = s[_k.X] + (x_lap[:j + 1] - x_lap[0])
+    energy = energy[:j + 1]
+    e_prev = energy[j - 1] if j > 0 else s[_k.E_PREV]
+    x_prev = distance[j - 1] if j > 0 else s[_k.X_PREV]
+    if battery[j]:  # as run_segment
+        code = _k.BATTERY_EMPTY
+        frac = (p[_k.E_USEFUL] - e_prev) / (energy[j] - e_prev) if energy[j] > e_prev else 1.0
+        s[_k.X_END] = x_prev + frac * (distance[j] - x_prev)
+        s[_k.T_END] = float(steps[j]) * h - h * (1.0 - frac)
+    else:
+        code = _k.SPEED_REACHED if speed[j] else _k.STOP_TIME
+    s[_k.X], s[_k.E] = distance[j], energy[j]
+    s[_k.V_PREV], s[_k.X_PREV], s[_k.E_PREV] = lap[_k.LOG_V, j], distance[j], energy[j]
+    s[_k.A_DEL] = lap[_k.LOG_A, j]
+    log = lap[:, :j + 1].copy()
+    log[_k.LOG_T] = steps[:j + 1] * h  # t_k = k * h, as the kernel
+    log[_k.LOG_E], log[_k.LOG_X] = energy, distance
+    return log, code
 
 
 def _lap_steps(cycle: DriveCycle, time_step: float) -> int | None:
@@ -463,7 +523,7 @@ def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpola
     return RangeRun(out.trace, out.stop_reason, range=float(distance), energy_used=float(energy),
                     energy_per_km=float(per_km), lap_energy=float(out.lap_energy),
                     lap_distance=float(out.lap_distance), laps_skipped=out.laps_skipped,
-                    end_time=float(end_time))
+                    end_time=float(end_time), laps_replayed=out.laps_replayed)
 
 
 # ------------------------------------------------------------------ corrected profile
