@@ -8,7 +8,6 @@ ancestors; ``set`` forgets only the descendants of what changed.
 from __future__ import annotations
 
 import difflib
-import math
 import time
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -231,9 +230,7 @@ class Session:
             value = parse_quantity(raw, node.unit)
         except UnitError as exc:
             raise UnitError(f"{node.name}: {exc}") from None
-        if not math.isfinite(value):
-            raise InputError(f"{node.name}: {value} is not a finite value")
-        return value
+        return node.check_range(value)
 
     def _forget(self, name: str) -> None:
         for n in (name, *self.graph.descendants(name)):

@@ -92,10 +92,11 @@ def read_profile(profile: str) -> ModelFile:
     return read_model_file(path)
 
 
-@lru_cache(maxsize=None)
-def _source_version(files: tuple[Path, ...]) -> str:
+@lru_cache(maxsize=1)
+def source_version() -> str:
+    """Hash of the package's source: part of every cache key (read once per process)."""
     h = hashlib.sha256()
-    for f in files:
+    for f in sorted(PACKAGE_DIR.rglob("*.py")):
         h.update(f.read_bytes())
     return h.hexdigest()[:16]
 
@@ -206,8 +207,7 @@ def load(path: str | Path | None = None, profile: str | None = None, *,
         store = ResultCache(None)
     else:
         store = cache
-    code_files = tuple(sorted(PACKAGE_DIR.rglob("*.py")))
-    session = Session(graph, store, code_version=_source_version(code_files))
+    session = Session(graph, store, code_version=source_version())
     model = Model(graph, spec, session, profile_spec)
     where = spec.path.name if spec.path else "model file"
     for origin, values in (("profile " + profile, profile_spec.values), (where, spec.values)):
