@@ -7,8 +7,9 @@ from __future__ import annotations
 import time
 import types
 
-from bevgraph.graph import Graph, Session
-from bevgraph.node import Input, collect, node
+from bevgraph.engine.graph import Graph
+from bevgraph.engine.session import Session
+from bevgraph.engine.node import Input, collect, node
 
 
 def chain_module(n: int) -> types.ModuleType:

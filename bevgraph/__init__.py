@@ -5,10 +5,25 @@
     m.set(battery_capacity="40 kWh")
     m["profit"]            # a pint Quantity
     m.explain("profit")    # the dependency tree as data
-"""
-from .errors import BevgraphError
-from .model import Model, load
-from .node import Input, node
-from .units import Quantity, ureg
 
-__all__ = ["load", "Model", "node", "Input", "Quantity", "ureg", "BevgraphError"]
+Layers (each imports only those below it): ``cli`` > ``explore`` > ``api`` > ``vehicle`` >
+``engine`` and ``solvers``. The names here load lazily, so importing ``bevgraph.engine``
+alone does not import the BEV model.
+"""
+from __future__ import annotations
+
+_EXPORTS = {"load": "api", "compare": "api", "Model": "engine.model", "node": "engine.node",
+            "Input": "engine.node", "requires": "engine.node", "Quantity": "engine.units",
+            "ureg": "engine.units", "BevgraphError": "engine.errors"}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'bevgraph' has no attribute {name!r}")
+    from importlib import import_module
+
+    value = getattr(import_module(f"bevgraph.{_EXPORTS[name]}"), name)
+    globals()[name] = value
+    return value

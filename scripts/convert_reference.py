@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from bevgraph.data import read_mat_cycle, read_mat_motor, write_cycle, write_motor
+from bevgraph.vehicle.tables import read_mat_cycle, read_mat_motor, write_cycle, write_motor
 
 MOTORS = {"A": "MotorA_Data.mat", "B": "MotorB_Data.mat", "C": "MotorC_Data.mat"}
 # catalogue data of ../shared/spec/problem.md (SI units); an inverter box is length x height x width

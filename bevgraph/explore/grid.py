@@ -14,8 +14,8 @@ from dataclasses import dataclass
 from decimal import Decimal, InvalidOperation
 from typing import Any, Iterable, Iterator
 
-from ..errors import InputError
-from ..model import Model
+from ..engine.errors import InputError
+from ..engine.model import Model
 
 MAX_AXIS_VALUES = 10_000
 MAX_DESIGNS = 1_000_000

@@ -14,7 +14,7 @@ depend on the drive ratio and is reused across it).
    their best screened point (infeasible points count as worse than any feasible one), each
    refinement a task of its own.
 
-Every evaluated design is a row of the same form as a sweep's (``engine.DesignEvaluator``),
+Every evaluated design is a row of the same form as a sweep's (``evaluation.DesignEvaluator``),
 cached, so a second run with the same seed costs lookups.
 """
 from __future__ import annotations
@@ -28,10 +28,12 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..cache import cache_key
-from ..errors import BevgraphError, InputError
-from ..model import MODELS_DIR, Model, read_model_file
-from . import engine
+from ..engine.cache import cache_key
+from ..engine.errors import BevgraphError, InputError
+from ..engine.model import Model
+from ..engine.modelfile import read_model_file
+from . import evaluation, executors
+from .progress import Progress
 from .grid import parse_bounds
 from .rail_sizing import SECTION, SearchSpace, lightest_section
 
@@ -68,7 +70,7 @@ def rail_space(width: tuple[float, float], aspect: tuple[float, float], thicknes
 class OptJob:
     """What an optimiser worker needs: the model job, the space, the refinement budget."""
 
-    job: engine.Job
+    job: evaluation.Job
     space: Space
     maxfev: int = 40
 
@@ -78,7 +80,7 @@ class _Worker:
 
     def __init__(self, opt: OptJob):
         self.opt = opt
-        self.evaluator = engine.evaluator_for(opt.job)
+        self.evaluator = evaluation.evaluator_for(opt.job)
         self.sections: dict[tuple, Any] = {}
 
     def section(self, configuration: str, motor: str, battery: float):
@@ -179,13 +181,13 @@ def screening_points(space: Space, n: int, seed: int) -> np.ndarray:
     return np.round(pts, 9)
 
 
-def optimize(model: Model, job: engine.Job, space: Space, *, seed: int = 0, screen: int = 16, maxfev: int = 40,
+def optimize(model: Model, job: evaluation.Job, space: Space, *, seed: int = 0, screen: int = 16, maxfev: int = 40,
              workers: int = 1, scheduler: str | None = None, progress_stream=None) -> OptimizeResult:
     """Screen every combination, refine the promising ones (see the module docstring)."""
     import pandas as pd
 
     started = time.perf_counter()
-    job = engine.Job(job.model_text, job.model_name, job.profile, job.sets, job.cache_dir, skip_infeasible=True)
+    job = evaluation.Job(job.model_text, job.model_name, job.profile, job.sets, job.cache_dir, skip_infeasible=True)
     opt = OptJob(job, space, maxfev)
     combos = [(c, m) for c in space.configurations for m in space.motors]
     points = screening_points(space, screen, seed)
@@ -193,8 +195,8 @@ def optimize(model: Model, job: engine.Job, space: Space, *, seed: int = 0, scre
                for i, ((c, m), (b, r)) in enumerate((cm, p) for cm in combos for p in points)]
     batches = [designs[i:i + len(points)] for i in range(0, len(designs), len(points))]  # one per combination
     rows: list[dict] = []
-    with engine.open_engine(workers, scheduler) as executor:
-        progress = engine.Progress(len(designs), "optimize: screen", progress_stream)
+    with executors.open_executor(workers, scheduler) as executor:
+        progress = Progress(len(designs), "optimize: screen", progress_stream)
         try:
             with contextlib.closing(executor.run(opt, batches, task=screen_batch)) as results:
                 for part in results:
@@ -204,7 +206,7 @@ def optimize(model: Model, job: engine.Job, space: Space, *, seed: int = 0, scre
             progress.close()
         starts = _refinement_starts(pd.DataFrame(rows), space)
         refinements = [[(len(designs) + k, spec)] for k, spec in enumerate(starts)]
-        progress = engine.Progress(len(refinements), "optimize: refine", progress_stream)
+        progress = Progress(len(refinements), "optimize: refine", progress_stream)
         try:
             with contextlib.closing(executor.run(opt, refinements, task=refine_batch)) as results:
                 for part in results:
@@ -264,18 +266,18 @@ def _reason(part) -> str:
     return f"no feasible design found ({errors.iloc[0]})" if not errors.empty else "no feasible design found"
 
 
-def legacy_final_design() -> dict[str, Any]:
-    """The legacy final design's variables (models/aue881_final.toml [design])."""
-    values = read_model_file(MODELS_DIR / "aue881_final.toml").values
+def legacy_final_design(model: Model) -> dict[str, Any]:
+    """The legacy final design's variables (the package's default model file, models/aue881_final.toml)."""
+    values = read_model_file(model.package.default_model_path()).values
     return {k: values[k] for k in DESIGN_VARIABLES}
 
 
 def _legacy_final(opt: OptJob) -> dict[str, Any]:
     """The legacy final design evaluated in full (no skipping: its profit is the comparison)."""
     job = opt.job
-    evaluator = engine.evaluator_for(engine.Job(job.model_text, job.model_name, job.profile, job.sets,
+    evaluator = evaluation.evaluator_for(evaluation.Job(job.model_text, job.model_name, job.profile, job.sets,
                                                 job.cache_dir, skip_infeasible=False))
-    parsed = {k: evaluator.model.node(k).parse(v) for k, v in legacy_final_design().items()}
+    parsed = {k: evaluator.model.node(k).parse(v) for k, v in legacy_final_design(evaluator.model).items()}
     return evaluator.evaluate(-1, parsed)
 
 

@@ -11,8 +11,8 @@ import math
 from pathlib import Path
 from typing import Any, Sequence
 
-from ..errors import InputError
-from ..graph import closest
+from ..engine.errors import InputError
+from ..engine.graph import closest
 from .summary import label
 
 MAX_PANELS = 36

@@ -21,10 +21,9 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..model import Model
+from ..engine.model import Model
 from ..solvers import beam
 from ..vehicle import frame_rail
-from .engine import is_cheap
 from .grid import range_values
 
 SECTION = ("rail_width", "rail_height", "rail_thickness")
@@ -101,7 +100,7 @@ class SectionEvaluator:
         if name == "rail_deflection" and name in self.special:
             w = self._convert(name, "rail_distributed_load", vals["rail_distributed_load"])
             ei = self._scalar(name, "steel_modulus") * self._convert(name, "rail_second_moment", vals["rail_second_moment"])
-            return max_deflection(self.exact_parts, self.supports, w, ei)
+            return self.exact_parts.deflection(w, ei)[0]
         args = [self._convert(name, d, vals[d]) if d in vals else self._scalar(name, d) for d, _ in self.graph.plan[name]]
         return _as_array(np.frompyfunc(self.graph.nodes[name].func, len(args), 1)(*args))
 
@@ -114,63 +113,6 @@ class SectionEvaluator:
             return {t: m.value(t) for t in targets}
         finally:
             m.set(before, origin="size-rail")
-
-
-def max_deflection(parts: beam.BeamParts, supports: tuple[float, float], w: np.ndarray, ei: np.ndarray) -> np.ndarray:
-    """max |y| [m] over the beam (tips included) for uniform loads w [N/m] and stiffnesses E*I [N m²].
-
-    The elastic curve of ``beam.elastic_deflection`` by superposition: per piece of the exact
-    diagram, E*I*y is a quartic whose coefficients are the point-load part plus w times the
-    unit-load part; its extremes are at the piece ends or where y' (a cubic) vanishes.
-    """
-    w = np.asarray(w, dtype=float)[:, None]
-    start, end = slice(0, None, 2), slice(1, None, 2)
-    xs, xe = parts.x[start], parts.x[end]
-    h = xe - xs
-
-    def combine(point, unit):
-        return point[None, :] + w * unit[None, :]
-
-    shear0 = combine(parts.shear_point[start], parts.shear_unit[start])
-    slope = combine((parts.shear_point[end] - parts.shear_point[start]) / h,
-                    (parts.shear_unit[end] - parts.shear_unit[start]) / h)
-    m0 = combine(parts.moment_point[start], parts.moment_unit[start])
-    theta = np.concatenate((np.zeros((w.shape[0], 1)), np.cumsum(m0 * h + shear0 * h**2 / 2 + slope * h**3 / 6, axis=1)), axis=1)
-    y = np.concatenate((np.zeros((w.shape[0], 1)), np.cumsum(theta[:, :-1] * h + m0 * h**2 / 2 + shear0 * h**3 / 6
-                                                               + slope * h**4 / 24, axis=1)), axis=1)
-    knots = np.concatenate((xs, xe[-1:]))
-    i1, i2 = (int(np.argmin(np.abs(knots - s))) for s in supports)
-    c1 = -(y[:, i2] - y[:, i1]) / (knots[i2] - knots[i1])  # rigid-body line through both supports
-    c0 = -y[:, i1] - c1 * knots[i1]
-    c1, c0 = c1[:, None], c0[:, None]
-    # E*I*y' on each piece as a cubic in tau = t/h: slope/6 h³ tau³ + shear0/2 h² tau² + m0 h tau + theta + c1
-    coef = np.stack((slope / 6 * h**3, shear0 / 2 * h**2, m0 * h, theta[:, :-1] + c1), axis=-1)
-    tau = np.concatenate((np.zeros(coef.shape[:-1] + (1,)), np.ones(coef.shape[:-1] + (1,)), _cubic_roots(coef)), axis=-1)
-    t = h[None, :, None] * np.clip(tau, 0.0, 1.0)
-    yk = (y[:, :-1, None] + (theta[:, :-1, None] + c1[..., None]) * t + m0[..., None] * t**2 / 2
-          + shear0[..., None] * t**3 / 6 + slope[..., None] * t**4 / 24 + c1[..., None] * xs[None, :, None] + c0[..., None])
-    return np.abs(yk).max(axis=(1, 2)) / np.asarray(ei, dtype=float)
-
-
-def _cubic_roots(coef: np.ndarray) -> np.ndarray:
-    """Real parts of the roots of c3 x³ + c2 x² + c1 x + c0 along the last axis (3 per row;
-    rows of lower degree padded with 0). Leading terms below 1e-13 of the largest are dropped,
-    as ``beam.elastic_deflection`` does, so a tiny w cannot wreck the companion matrix."""
-    flat = coef.reshape(-1, 4)
-    out = np.zeros((flat.shape[0], 3))
-    big = np.abs(flat) > 1e-13 * np.abs(flat).max(axis=1, keepdims=True)
-    lead = np.where(big.any(axis=1), big.argmax(axis=1), 4)  # index of the first kept coefficient
-    for first in (0, 1, 2):  # degree 3, 2, 1
-        rows = np.flatnonzero(lead == first)
-        if not rows.size:
-            continue
-        c = flat[rows, first:]
-        deg = 3 - first
-        comp = np.zeros((rows.size, deg, deg))
-        comp[:, 0, :] = -c[:, 1:] / c[:, :1]
-        comp[:, np.arange(1, deg), np.arange(deg - 1)] = 1.0
-        out[rows, :deg] = np.linalg.eigvals(comp).real
-    return out.reshape(coef.shape[:-1] + (3,))
 
 
 # -- the section search -------------------------------------------------------------------
@@ -325,7 +267,7 @@ def minimum_mass_section(model: Model, space: SearchSpace, starts: Sequence[tupl
         return ContinuousResult((math.nan,) * 3, {}, False, "no start converged to a section meeting the limits")
     sec = tuple(float(v) for v in section(best[0]))
     exact = ev.exact(sec, list(dict.fromkeys([*targets, *margins])))
-    ok = all(exact[m] > 0 for m in margins)
+    ok = all(model.node(m).requirement.holds(exact[m]) for m in margins)
     return ContinuousResult(sec, exact, ok, "" if ok else "the optimum fails a limit when evaluated through the graph")
 
 
@@ -335,10 +277,8 @@ def section_checks(model: Model, fixed: Sequence[str] = ()) -> tuple[list[str], 
     g = model.graph
     reach = set().union(*(g.descendants(s) for s in SECTION))
     avoid = set().union(*(g.descendants(g.resolve(f)) for f in fixed)) if fixed else set()
-    checks = [n for n in model.outputs() if "check" in g.nodes[n].tags and n in reach and n not in avoid
-              and is_cheap(model, n)]
-    margins = [c[:-3] + "_margin" for c in checks if c.endswith("_ok") and c[:-3] + "_margin" in g.nodes]
-    return checks, margins
+    checks = [n for n in model.checks() if n in reach and n not in avoid and not g.needs_expensive(n)]
+    return checks, [g.margin_of(c) for c in checks]
 
 
 @dataclass
@@ -384,8 +324,7 @@ def lightest_section(model: Model, space: SearchSpace, fixed: Sequence[str] = ()
         failing = [c for c in checks if c in never]
         return SectionChoice(None, failing[0] if failing else "no section passes " + " and ".join(checks))
     grid_best = [(float(width[i]), float(height[i]), float(thickness[i])) for i in passing[:3]]
-    margin_of = {c: c[:-3] + "_margin" for c in checks if c[:-3] + "_margin" in margins}
-    limits = [m for c, m in margin_of.items() if c in active or m in LIMIT_MARGINS]
+    limits = [m for c, m in zip(checks, margins) if c in active or m in LIMIT_MARGINS]
     result = minimum_mass_section(model, space, grid_best, limits, ev, targets=("rail_area", *checks))
     if result.success and all(result.values[c] for c in checks):
         return SectionChoice(result.section, "")

@@ -15,7 +15,7 @@ import os
 from pathlib import Path
 from typing import Any, Iterable
 
-from ..errors import InputError
+from ..engine.errors import InputError
 
 
 def meta_path(path: Path) -> Path:

@@ -9,9 +9,9 @@ from __future__ import annotations
 from collections import Counter
 from typing import Any, Sequence
 
-from ..errors import InputError
-from ..report import fmt_value
-from ..units import fmt_unit
+from ..engine.errors import InputError
+from ..engine.report import fmt_value
+from ..engine.units import fmt_unit
 
 KEY_OUTPUTS = ("profit", "price", "cost", "range", "accel_0_100", "top_speed", "mass", "rail_stress", "cg_ratio")
 GROUPS = ("configuration", "motor")

@@ -15,9 +15,10 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
-from ..model import Model
-from . import engine
+from ..engine.errors import InputError
+from ..engine.model import Model
+from . import evaluation, executors
+from .progress import Progress
 from .grid import Axis, designs, grid_size
 from .recorder import CsvRecorder
 
@@ -74,7 +75,7 @@ class SweepRun:
     seconds: float
 
 
-def describe(model: Model, job: engine.Job, axes: list[Axis], evaluator_columns: list[str]) -> dict[str, Any]:
+def describe(model: Model, job: evaluation.Job, axes: list[Axis], evaluator_columns: list[str]) -> dict[str, Any]:
     """The sidecar: what produced the table (``--resume`` insists on the same)."""
     units = {c: model.unit(c) for c in evaluator_columns if c in model.graph.nodes and model.unit(c)}
     try:
@@ -88,19 +89,19 @@ def describe(model: Model, job: engine.Job, axes: list[Axis], evaluator_columns:
             "designs": grid_size(axes)}
 
 
-def run_sweep(model: Model, job: engine.Job, axes: list[Axis], out: str | Path, *, workers: int,
+def run_sweep(model: Model, job: evaluation.Job, axes: list[Axis], out: str | Path, *, workers: int,
               scheduler: str | None = None, resume: bool = False, overwrite: bool = False,
               progress_stream=None) -> SweepRun:
     """Evaluate every design of the grid not yet in ``out``; rows are appended as batches finish."""
     if job.skip_infeasible and model.profile == "legacy":
         raise InputError("--skip-infeasible is not for legacy sweeps: they reproduce the whole legacy table")
-    evaluator = engine.DesignEvaluator(model, job.skip_infeasible)
+    evaluator = evaluation.DesignEvaluator(model, job.skip_infeasible)
     columns = evaluator.columns([a.name for a in axes])
-    with engine.open_engine(workers, scheduler) as executor:  # a cluster that is not there fails before any file
+    with executors.open_executor(workers, scheduler) as executor:  # a cluster that is not there fails before any file
         recorder = CsvRecorder(out, columns, describe(model, job, axes, columns), resume=resume, overwrite=overwrite)
         total = grid_size(axes)
         todo = [(i, v) for i, v in designs(axes) if i not in recorder.done]
-        progress = engine.Progress(len(todo), "sweep", progress_stream)
+        progress = Progress(len(todo), "sweep", progress_stream)
         complete = False
         try:
             with contextlib.closing(executor.run(job, plan_batches(model, axes, todo, workers))) as results:

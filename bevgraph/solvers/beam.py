@@ -26,7 +26,6 @@ from scipy.spatial import ConvexHull, QhullError
 
 METHODS = ("faithful", "exact")
 NP_LEGACY = 1000  # the legacy sampler's NP (§4)
-_POWERS = np.arange(3, -1, -1)
 
 
 def _freeze(obj) -> None:
@@ -79,6 +78,7 @@ class BeamParts:
     moment_point: np.ndarray
     moment_unit: np.ndarray
     candidates: np.ndarray | None = None
+    supports: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self):
         _freeze(self)
@@ -102,6 +102,76 @@ class BeamParts:
         # piece starts plus zero crossings (clipped: piece ends); M(L) = 0 needs no check
         _, m_star = _piece_extremum(h, shear0, slope, m0)
         return np.maximum(_max_abs(m0), _max_abs(m_star)).reshape(w.shape)
+
+    def deflection(self, w, ei) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The elastic curve's extreme for uniform loads ``w`` [N/m] and stiffnesses ``ei`` =
+        E*I [N m²] (broadcast together; exact parts only): (max |y| [m], its x [m], y there [m]).
+
+        E*I*y'' = M(x) with y = 0 at both supports, integrated in closed form: per piece E*I*y
+        is a quartic whose coefficients are the point-load part plus w times the unit-load
+        part; its extremes lie at the piece ends or where y' (a cubic) vanishes.
+        """
+        if self.method != "exact":
+            raise ValueError("the elastic curve needs the exact parts")
+        w, ei = np.broadcast_arrays(np.asarray(w, dtype=float), np.asarray(ei, dtype=float))
+        shape = w.shape
+        wc = w.reshape(-1)[:, None]
+        start, end = slice(0, None, 2), slice(1, None, 2)
+        xs, xe = self.x[start], self.x[end]
+        h = xe - xs
+
+        def combine(point, unit):
+            return point[None, :] + wc * unit[None, :]
+
+        shear0 = combine(self.shear_point[start], self.shear_unit[start])
+        slope = combine((self.shear_point[end] - self.shear_point[start]) / h,
+                        (self.shear_unit[end] - self.shear_unit[start]) / h)
+        m0 = combine(self.moment_point[start], self.moment_unit[start])
+        zero = np.zeros((wc.shape[0], 1))
+        # E*I*slope and E*I*y at the knots, starting from 0 at x = 0
+        theta = np.concatenate((zero, np.cumsum(m0 * h + shear0 * h**2 / 2 + slope * h**3 / 6, axis=1)), axis=1)
+        y = np.concatenate((zero, np.cumsum(theta[:, :-1] * h + m0 * h**2 / 2 + shear0 * h**3 / 6
+                                            + slope * h**4 / 24, axis=1)), axis=1)
+        knots = np.concatenate((xs, xe[-1:]))
+        i1, i2 = (int(np.argmin(np.abs(knots - s))) for s in self.supports)
+        c1 = (-(y[:, i2] - y[:, i1]) / (knots[i2] - knots[i1]))[:, None]  # rigid-body line through both supports
+        c0 = -y[:, i1:i1 + 1] - c1 * knots[i1]
+        # E*I*y' per piece as a cubic in tau = t/h in [0, 1]
+        coef = np.stack((slope / 6 * h**3, shear0 / 2 * h**2, m0 * h, theta[:, :-1] + c1), axis=-1)
+        ends = np.zeros(coef.shape[:-1] + (1,))
+        tau = np.concatenate((ends, ends + 1.0, _cubic_roots(coef)), axis=-1)
+        # every candidate lies on the curve, so real parts of near-double roots are safe
+        t = h[None, :, None] * np.clip(tau, 0.0, 1.0)
+        yk = (y[:, :-1, None] + (theta[:, :-1, None] + c1[..., None]) * t + m0[..., None] * t**2 / 2
+              + shear0[..., None] * t**3 / 6 + slope[..., None] * t**4 / 24 + c1[..., None] * xs[None, :, None]
+              + c0[..., None]) / ei.reshape(-1)[:, None, None]
+        flat = yk.reshape(yk.shape[0], -1)
+        at = np.argmax(np.abs(flat), axis=1)
+        rows = np.arange(flat.shape[0])
+        x_at = (xs[None, :, None] + t).reshape(t.shape[0], -1)[rows, at]
+        y_at = flat[rows, at]
+        return np.abs(y_at).reshape(shape), x_at.reshape(shape), y_at.reshape(shape)
+
+
+def _cubic_roots(coef: np.ndarray) -> np.ndarray:
+    """Real parts of the roots of c3 x³ + c2 x² + c1 x + c0 along the last axis (3 per row;
+    rows of lower degree padded with 0). Leading terms below 1e-13 of the largest are dropped,
+    so that a tiny w cannot wreck the companion matrix (eigenvalues, as ``np.roots``)."""
+    flat = coef.reshape(-1, 4)
+    out = np.zeros((flat.shape[0], 3))
+    big = np.abs(flat) > 1e-13 * np.abs(flat).max(axis=1, keepdims=True)
+    lead = np.where(big.any(axis=1), big.argmax(axis=1), 4)  # index of the first kept coefficient
+    for first in (0, 1, 2):  # degree 3, 2, 1
+        rows = np.flatnonzero(lead == first)
+        if not rows.size:
+            continue
+        c = flat[rows, first:]
+        deg = 3 - first
+        comp = np.zeros((rows.size, deg, deg))
+        comp[:, 0, :] = -c[:, 1:] / c[:, :1]
+        comp[:, np.arange(1, deg), np.arange(deg - 1)] = 1.0
+        out[rows, :deg] = np.linalg.eigvals(comp).real
+    return out.reshape(coef.shape[:-1] + (3,))
 
 
 def _max_abs(m):
@@ -305,7 +375,7 @@ def moment_parts(loads, supports, length, method="exact", *, w_span=None,
     if method == "faithful":
         x, sp, mp = _faithful(loc, f_point, 0.0, x0, x1, length, n_points)
         _, su, mu = _faithful(loc, f_unit, 1.0, x0, x1, length, n_points)
-        return BeamParts(method, x, sp, su, mp, mu, _extreme_samples(mp, mu))
+        return BeamParts(method, x, sp, su, mp, mu, _extreme_samples(mp, mu), (float(loc[0]), float(loc[-1])))
 
     def knots(f, w):
         xb, h, shear0, slope, m_b = _pieces(loc, f, w, x0, x1, length)
@@ -314,7 +384,7 @@ def moment_parts(loads, supports, length, method="exact", *, w_span=None,
 
     x, sp, mp = knots(f_point, 0.0)
     _, su, mu = knots(f_unit, 1.0)
-    return BeamParts(method, x, sp, su, mp, mu)
+    return BeamParts(method, x, sp, su, mp, mu, supports=(float(loc[0]), float(loc[-1])))
 
 
 def max_moment_many(loads, supports, length, w, method="exact", *, w_span=None,
@@ -359,44 +429,12 @@ def interval_table(loads, supports, length, w=0.0, *, w_span=None,
 def elastic_deflection(loads, supports, length, w, ei, *, w_span=None) -> Deflection:
     """Maximum |y| anywhere on the beam, overhang tips included (corrected.md item 5).
 
-    E*I*y'' = M(x) with y(s1) = y(s2) = 0, integrated in closed form: y is a quartic per piece;
-    its extremes are at the breakpoints or where y' (a cubic) vanishes. Arguments as for
-    :func:`solve_beam`; ei: E*I [N*m^2].
+    E*I*y'' = M(x) with y(s1) = y(s2) = 0 (see :meth:`BeamParts.deflection`, the one
+    implementation, which the frame-rail sizing calls for many sections at once). Arguments as
+    for :func:`solve_beam`; ei: E*I [N*m^2].
     """
-    loc, f, w, x0, x1, length = _setup(loads, supports, length, w, w_span)
+    _, _, w, *_ = _setup(loads, supports, length, w, w_span)
     if not ei > 0:
         raise ValueError(f"E*I must be positive, got {ei}")
-    xb, h, shear0, slope, m_b = _pieces(loc, f, w, x0, x1, length)
-    m0 = m_b[:-1]
-    # EI*slope and EI*y at the breakpoints, starting from 0 at x = 0
-    theta = np.concatenate(([0.0], np.cumsum(m0 * h + shear0 * h**2 / 2 + slope * h**3 / 6)))
-    y = np.concatenate(([0.0], np.cumsum(theta[:-1] * h + m0 * h**2 / 2 + shear0 * h**3 / 6
-                                         + slope * h**4 / 24)))
-    i1, i2 = np.searchsorted(xb, (loc[0], loc[-1]))
-    c1 = -(y[i2] - y[i1]) / (xb[i2] - xb[i1])  # rigid-body line through both supports
-    c0 = -y[i1] - c1 * xb[i1]
-    # per piece (columns): y, y' with the support line added; then t offsets in the piece
-    y0, dy0, m, s, q = (v[:, None] for v in (y[:-1] + c1 * xb[:-1] + c0, theta[:-1] + c1,
-                                             m0, shear0, slope))
-    # EI*y' as a cubic in tau = t/h in [0, 1]; leading terms negligible there are dropped
-    # so that a tiny w cannot wreck the root finder
-    cubic = np.hstack((q / 6, s / 2, m, dy0)) * h[:, None] ** _POWERS
-    tau = np.zeros((h.size, 5))
-    tau[:, 1] = 1.0
-    big = np.abs(cubic) > 1e-13 * np.abs(cubic).max(axis=1, keepdims=True)
-    cubic_rows = np.flatnonzero(big[:, 0])
-    if cubic_rows.size:  # all true cubics at once: eigenvalues of their companion matrices (as np.roots)
-        c = cubic[cubic_rows]
-        companion = np.zeros((cubic_rows.size, 3, 3))
-        companion[:, 0, :] = -c[:, 1:] / c[:, :1]
-        companion[:, 1, 0] = companion[:, 2, 1] = 1.0
-        tau[cubic_rows, 2:] = np.linalg.eigvals(companion).real
-    for k in np.flatnonzero(~big[:, 0] & big.any(axis=1)):  # lower degree: one by one
-        c = cubic[k]
-        roots = np.roots(c[np.flatnonzero(big[k])[0]:]).real
-        tau[k, 2:2 + roots.size] = roots
-    # every candidate lies on the curve, so real parts of near-double roots are safe
-    t = h[:, None] * np.clip(tau, 0.0, 1.0)
-    y_t = (y0 + dy0 * t + m * t**2 / 2 + s * t**3 / 6 + q * t**4 / 24) / ei
-    k, j = np.unravel_index(np.argmax(np.abs(y_t)), y_t.shape)
-    return Deflection(float(abs(y_t[k, j])), float(xb[k] + t[k, j]), float(y_t[k, j]))
+    extreme, x, y = moment_parts(loads, supports, length, "exact", w_span=w_span).deflection(w, ei)
+    return Deflection(float(extreme), float(x), float(y))

@@ -222,6 +222,19 @@ class CorrectedSkidpadResult:
     skidpad_speed: float
     skidpad_diameter: float
 
+    @property
+    def requirement_margin(self) -> float:
+        """The check's signed margin [m/s^2], >= 0 exactly when ``ok``: lateral_accel_margin,
+        -inf without understeer or a steady solution (no acceleration to spare), +inf when no
+        axle saturates within the scan while both are within their limits at the check."""
+        if not (self.kus_deg_per_g > 0.0 and math.isfinite(self.steer_deg)):
+            return -math.inf
+        within = self.front_margin >= 0.0 and self.rear_margin >= 0.0
+        m = self.lateral_accel_margin
+        if within:
+            return max(m, 0.0) if math.isfinite(m) else math.inf
+        return min(m, -0.0) if math.isfinite(m) and m < 0.0 else -math.inf
+
 
 # ---------------------------------------------------------------------------- numba kernels
 
@@ -450,10 +463,15 @@ def circle_steady_state(model: BicycleModel, speed: float, radius: float) -> Ste
 
 
 def understeer_gradient(model: BicycleModel, g: float = 9.81) -> float:
+    """kus [deg/g] of the model's static axle loads (see :func:`axle_understeer_gradient`)."""
+    return axle_understeer_gradient(*_axle_loads(model, g), model.cornering_front, model.cornering_rear)
+
+
+def axle_understeer_gradient(front_load: float, rear_load: float, cornering_front: float,
+                             cornering_rear: float) -> float:
     """kus = W_f/C_af - W_r/C_ar [deg/g] (corrected.md 14): static axle loads [N] over axle
-    cornering stiffness [N/deg] (2 x per tyre). The legacy Kus (§9, Q7) is this / g."""
-    front_load, rear_load = _axle_loads(model, g)
-    return front_load / (2.0 * model.cornering_front) - rear_load / (2.0 * model.cornering_rear)
+    cornering stiffness [N/deg], 2 x the per-tyre ``cornering_*``. The legacy Kus (§9, Q7) is this / g."""
+    return front_load / (2.0 * cornering_front) - rear_load / (2.0 * cornering_rear)
 
 
 def _axle_loads(model: BicycleModel, g: float) -> tuple[float, float]:

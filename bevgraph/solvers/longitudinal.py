@@ -1,7 +1,7 @@
 """Longitudinal vehicle simulator: top speed, 0-100 km/h, range on repeated cycles, slope.
 
-Pure numeric (SI floats, numpy arrays, :class:`~bevgraph.data.MotorMap` /
-:class:`~bevgraph.data.DriveCycle`). Spec: ``legacy-longitudinal.md`` (L) and
+Pure numeric (SI floats, numpy arrays, :class:`~bevgraph.solvers.tables.MotorMap` /
+:class:`~bevgraph.solvers.tables.DriveCycle`). Spec: ``legacy-longitudinal.md`` (L) and
 ``corrected.md`` (C) items 8-12. One numba ode3 kernel (``_longitudinal_kernels``) runs
 every simulation.
 
@@ -66,7 +66,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from bevgraph.data import DriveCycle, MotorMap
+from bevgraph.solvers.tables import DriveCycle, MotorMap
 from bevgraph.solvers import _longitudinal_kernels as _k
 
 __all__ = [

@@ -1,7 +1,7 @@
 """Centre of gravity (legacy-static-lateral.md §6, corrected.md 2-3)."""
 from __future__ import annotations
 
-from ..node import node
+from ..engine.node import node, requires
 
 _UNITS = {"frame_mass": "kg", "vehicle_length": "m", "ground_clearance": "m", "rail_height": "m"}
 
@@ -55,7 +55,7 @@ def cg_b(wheelbase, cg_a):
     return wheelbase - cg_a
 
 
-@node("", inputs={"cg_a": "m", "wheelbase": "m"}, eq="a / L101")
+@node("", inputs={"cg_a": "m", "wheelbase": "m"}, eq="a / L101", role="performance")
 def cg_ratio(cg_a, wheelbase):
     """CG position behind the front axle as a fraction of the wheelbase."""
     return cg_a / wheelbase
@@ -74,7 +74,7 @@ def sprung_cg_ratio_centroid(sprung_cg_x, front_axle_position, wheelbase):
     return (sprung_cg_x - front_axle_position) / wheelbase
 
 
-@node("m", name="cg_height", profile="legacy", inputs={"load_moment_y": "kg*m", "sprung_mass": "kg"}, eq="Σ m y / m_s (Q2)")
+@node("m", name="cg_height", profile="legacy", inputs={"load_moment_y": "kg*m", "sprung_mass": "kg"}, eq="Σ m y / m_s (Q2)", role="performance")
 def cg_height_over_sprung_mass(load_moment_y, sprung_mass):
     """CG height as the script had it: load-list moment over the sprung mass (Q2)."""
     return load_moment_y / sprung_mass
@@ -82,19 +82,14 @@ def cg_height_over_sprung_mass(load_moment_y, sprung_mass):
 
 @node("m", name="cg_height", profile="corrected",
       inputs={"load_moment_y": "kg*m", "unsprung_mass": "kg", "tyre_diameter": "m", "mass": "kg"},
-      eq="(Σ m y + m_u · r) / m")
+      eq="(Σ m y + m_u · r) / m", role="performance")
 def cg_height_whole_vehicle(load_moment_y, unsprung_mass, tyre_diameter, mass):
     """CG height of the whole vehicle (unsprung masses at wheel-centre height)."""
     return (load_moment_y + unsprung_mass * tyre_diameter / 2) / mass
 
 
-@node("", inputs={}, eq="min(ratio − 0.45, 0.55 − ratio)", tags=("margin",))
+@node("", eq="min(x − x_min, x_max − x), x = a / L101",
+      requirement=requires("cg_ok", ">= 0", "CG between 45 % and 55 % of the wheelbase behind the front axle."))
 def cg_margin(cg_ratio, cg_ratio_min, cg_ratio_max):
     """Distance of the CG ratio inside the 45-55 % band (negative: outside)."""
     return min(cg_ratio - cg_ratio_min, cg_ratio_max - cg_ratio)
-
-
-@node(None, eq="0.45 ≤ a/L ≤ 0.55", tags=("check",))
-def cg_ok(cg_margin):
-    """CG between 45 % and 55 % of the wheelbase behind the front axle."""
-    return bool(cg_margin >= 0)

@@ -3,12 +3,12 @@ from __future__ import annotations
 
 import math
 
-from ..node import node
+from ..engine.node import node, requires
 from ..solvers import lateral
 
 
 @node("deg/(m/s**2)", name="kus", profile="legacy", inputs={"mass": "kg", "cornering_stiffness_front": "N/deg",
-      "cornering_stiffness_rear": "N/deg"}, eq="Kus = (1 − x) m / (2 C_af) − x m / (2 C_ar) (Q7)")
+      "cornering_stiffness_rear": "N/deg"}, eq="Kus = (1 − x) m / (2 C_af) − x m / (2 C_ar) (Q7)", role="performance")
 def kus_mass_over_stiffness(cg_ratio, mass, cornering_stiffness_front, cornering_stiffness_rear):
     """Understeer gradient as the script had it: mass in kg, so deg per m/s² (Q7)."""
     return (1 - cg_ratio) * mass / (2 * cornering_stiffness_front) - cg_ratio * mass / (2 * cornering_stiffness_rear)
@@ -16,12 +16,12 @@ def kus_mass_over_stiffness(cg_ratio, mass, cornering_stiffness_front, cornering
 
 @node("deg/gee", name="kus", profile="corrected", inputs={"mass": "kg", "gravity": "m/s**2", "cg_a": "m", "cg_b": "m",
       "wheelbase": "m", "cornering_stiffness_front": "N/deg", "cornering_stiffness_rear": "N/deg"},
-      eq="K = W_f / C_αf − W_r / C_αr (axle loads, axle stiffness)")
+      eq="K = W_f / C_αf − W_r / C_αr (axle loads, axle stiffness)", role="performance")
 def kus_axle_loads(mass, gravity, cg_a, cg_b, wheelbase, cornering_stiffness_front, cornering_stiffness_rear):
     """Understeer gradient in deg/g from the static axle loads and axle cornering stiffnesses."""
     weight = mass * gravity
-    front, rear = weight * cg_b / wheelbase, weight * cg_a / wheelbase
-    return front / (2 * cornering_stiffness_front) - rear / (2 * cornering_stiffness_rear)
+    return lateral.axle_understeer_gradient(weight * cg_b / wheelbase, weight * cg_a / wheelbase,
+                                            cornering_stiffness_front, cornering_stiffness_rear)
 
 
 _BICYCLE_UNITS = {"mass": "kg", "yaw_inertia": "kg*m**2", "cg_a": "m", "cg_b": "m",
@@ -72,75 +72,67 @@ def skidpad_run_steady_state(bicycle_model, skidpad_steer, skidpad_circle_radius
                                      lateral_g=skidpad_lateral_accel, friction=friction_coefficient, g=gravity)
 
 
-@node("m/s", name="skidpad_speed", profile="legacy", eq="final V of the search")
+@node("m/s", name="skidpad_speed", profile="legacy", eq="final V of the search", role="performance")
 def skidpad_speed_search(skidpad_run):
     """Skidpad speed the legacy search ended at (NaN if it did not converge)."""
     return skidpad_run.speed if skidpad_run.converged else math.nan
 
 
-@node("m/s", name="skidpad_speed", profile="corrected", eq="V with R_ss(V) = 50 m at the legacy steer")
+@node("m/s", name="skidpad_speed", profile="corrected", eq="V with R_ss(V) = 50 m at the legacy steer", role="performance")
 def skidpad_speed_root(skidpad_run):
     """Speed whose steady radius at the legacy steer angle is the skidpad radius (for comparison with
     legacy only: it ignores friction, see lateral_accel_max for what the tyres allow)."""
     return skidpad_run.skidpad_speed
 
 
-@node("m", name="skidpad_diameter", profile="legacy", eq="2 · mean 3-point radius of the 1000 s run")
+@node("m", name="skidpad_diameter", profile="legacy", eq="2 · mean 3-point radius of the 1000 s run", role="performance")
 def skidpad_diameter_mean_radius(skidpad_run):
     """Skidpad diameter as the legacy procedure measured it."""
     return skidpad_run.diameter
 
 
-@node("m", name="skidpad_diameter", profile="corrected", eq="2 R_ss at the root-found speed")
+@node("m", name="skidpad_diameter", profile="corrected", eq="2 R_ss at the root-found speed", role="performance")
 def skidpad_diameter_steady(skidpad_run):
     """Steady-state path diameter at the skidpad speed."""
     return skidpad_run.skidpad_diameter
 
 
-@node("m", name="skidpad_radius", profile="legacy", eq="mean 3-point radius of the 1000 s run, samples 50..N-1")
+@node("m", name="skidpad_radius", profile="legacy", eq="mean 3-point radius of the 1000 s run, samples 50..N-1", role="performance")
 def skidpad_radius_mean(skidpad_run):
     """Skidpad radius as the legacy procedure measured it (the report's 49.9736 m)."""
     return skidpad_run.radius
 
 
-@node("m", name="skidpad_radius", profile="corrected", eq="R_ss at the root-found speed")
+@node("m", name="skidpad_radius", profile="corrected", eq="R_ss at the root-found speed", role="performance")
 def skidpad_radius_steady(skidpad_run):
     """Steady-state path radius at the skidpad speed."""
     return skidpad_run.skidpad_diameter / 2
 
 
-@node("m/s**2", name="lateral_accel_max", profile="legacy", eq="max |v'| over the log (Q9: not a_y)")
+@node("m/s**2", name="lateral_accel_max", profile="legacy", eq="max |v'| over the log (Q9: not a_y)", role="performance")
 def lateral_accel_max_logged(skidpad_run):
     """What the legacy model logged as lateral acceleration: max |v'| (the t = 0 spike)."""
     return skidpad_run.lateral_accel_max
 
 
-@node("m/s**2", name="lateral_accel_max", profile="corrected", eq="highest steady V²/R on the circle before an axle saturates")
+@node("m/s**2", name="lateral_accel_max", profile="corrected", eq="highest steady V²/R on the circle before an axle saturates", role="performance")
 def lateral_accel_max_steady(skidpad_run):
     """Highest steady lateral acceleration on the skidpad circle within the friction limits."""
     return skidpad_run.lateral_accel_max
 
 
-@node("m/s**2", name="skidpad_margin", profile="legacy", tags=("margin",),
-      inputs={"lateral_accel_max": "m/s**2", "skidpad_lateral_accel": "m/s**2"}, eq="max|v'| − 0.8 g")
+@node("m/s**2", name="skidpad_margin", profile="legacy",
+      inputs={"lateral_accel_max": "m/s**2", "skidpad_lateral_accel": "m/s**2"}, eq="max|v'| − a_y,req",
+      requirement=requires("skidpad_ok", ">= 0", "Legacy turning check (the script's `turnning_result`, Q14): the "
+                           "search converged (else the margin is NaN) and max|v'| ≥ 0.8 g."))
 def skidpad_margin_logged(lateral_accel_max, skidpad_lateral_accel):
     """Legacy skidpad test as a margin (vacuous: max|v'| is the t = 0 spike)."""
     return lateral_accel_max - skidpad_lateral_accel
 
 
-@node("m/s**2", name="skidpad_margin", profile="corrected", tags=("margin",), eq="a_y,max − 0.8 g")
+@node("m/s**2", name="skidpad_margin", profile="corrected", eq="a_y,max − a_y,req (−∞ without understeer or a steady solution)",
+      requirement=requires("skidpad_ok", ">= 0", "Turns on the 100 m skidpad at 0.8 g: understeer, a steady "
+                           "solution, axle forces within μ F_z."))
 def skidpad_margin_steady(skidpad_run):
     """Lateral acceleration to spare on the skidpad circle."""
-    return skidpad_run.lateral_accel_margin
-
-
-@node(None, name="skidpad_ok", profile="legacy", tags=("check",), eq="converged and max|v'| ≥ 0.8 g")
-def skidpad_ok_logged(skidpad_run):
-    """Legacy turning check (the script stored it as `turnning_result`, Q14)."""
-    return bool(skidpad_run.converged and skidpad_run.passed)
-
-
-@node(None, name="skidpad_ok", profile="corrected", tags=("check",), eq="understeer, steady solution, axle forces ≤ μ F_z")
-def skidpad_ok_steady(skidpad_run):
-    """Turns on the 100 m skidpad at 0.8 g."""
-    return bool(skidpad_run.ok)
+    return skidpad_run.requirement_margin

@@ -10,7 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..node import node
+from ..engine.errors import InputError
+from ..engine.node import node, requires
 from ..solvers import beam
 
 
@@ -32,25 +33,25 @@ class LoadList:
 
 # -- what the legacy scripts put in the list (quirks Q2, Q3) and what the corrected model does
 
-@node("kg", name="front_battery_load", profile="legacy", inputs={"battery_mass": "kg"}, eq="m_bat · 1 (main), · 0.5 (sweep)")
+@node("kg", name="front_battery_load", profile="legacy", inputs={"battery_mass": "kg"}, eq="m_bat · f_bat,front (main 1, sweep 0.5)")
 def front_battery_load_fraction(battery_mass, battery_load_front_fraction):
     """Battery mass at the front position, as the legacy script loads it (Q3: main 1.25x in total)."""
     return battery_mass * battery_load_front_fraction
 
 
-@node("kg", name="rear_battery_load", profile="legacy", inputs={"battery_mass": "kg"}, eq="m_bat · 0.25 (main), · 0.5 (sweep)")
+@node("kg", name="rear_battery_load", profile="legacy", inputs={"battery_mass": "kg"}, eq="m_bat · f_bat,rear (main 0.25, sweep 0.5)")
 def rear_battery_load_fraction(battery_mass, battery_load_rear_fraction):
     """Battery mass at the rear position, as the legacy script loads it (Q3)."""
     return battery_mass * battery_load_rear_fraction
 
 
-@node("kg", name="front_cargo_load", profile="legacy", inputs={"cargo_mass": "kg"}, eq="m_c / 4 (main), 0 (sweep)")
+@node("kg", name="front_cargo_load", profile="legacy", inputs={"cargo_mass": "kg"}, eq="m_c · f_c,front (main 0.25, sweep 0)")
 def front_cargo_load_fraction(cargo_mass, cargo_load_front_fraction):
     """Cargo mass at the front position, as the legacy script loads it (Q3: main 1.25x in total)."""
     return cargo_mass * cargo_load_front_fraction
 
 
-@node("kg", name="rear_cargo_load", profile="legacy", inputs={"cargo_mass": "kg"}, eq="m_c")
+@node("kg", name="rear_cargo_load", profile="legacy", inputs={"cargo_mass": "kg"}, eq="m_c · f_c,rear")
 def rear_cargo_load_fraction(cargo_mass, cargo_load_rear_fraction):
     """Cargo mass at the rear position, as the legacy script loads it."""
     return cargo_mass * cargo_load_rear_fraction
@@ -78,69 +79,6 @@ def front_cargo_bay(cargo_mass, cargo_front_share):
 def rear_cargo_bay(cargo_mass, cargo_front_share):
     """Cargo in the rear bay."""
     return cargo_mass * (1.0 - cargo_front_share)
-
-
-@node("m", inputs={"front_overhang": "m"}, eq="L104")
-def front_axle_position(front_overhang):
-    """Front axle position from the front bumper."""
-    return front_overhang
-
-
-@node("m", inputs={"front_overhang": "m", "wheelbase": "m"}, eq="L104 + L101")
-def rear_axle_position(front_overhang, wheelbase):
-    """Rear axle position from the front bumper."""
-    return front_overhang + wheelbase
-
-
-@node("m", name="front_motor_position", profile="legacy", inputs={"x_front_motor": "m"}, eq="layout x (main 0.4, sweep 0.322)")
-def front_motor_position_layout(x_front_motor):
-    """Front motor CG position as the script placed it (main: 0.4 m, not 300 mm from the axle)."""
-    return x_front_motor
-
-
-@node("m", name="front_motor_position", profile="corrected", inputs={"front_axle_position": "m", "motor_axle_offset": "m"}, eq="x_fa − 0.3 m")
-def front_motor_position_offset(front_axle_position, motor_axle_offset):
-    """Front motor CG 300 mm ahead of the front axle (the problem's packaging rule)."""
-    return front_axle_position - motor_axle_offset
-
-
-@node("m", name="rear_motor_position", profile="legacy", inputs={"x_rear_motor": "m"}, eq="layout x (3.022)")
-def rear_motor_position_layout(x_rear_motor):
-    """Rear motor CG position as the script placed it."""
-    return x_rear_motor
-
-
-@node("m", name="rear_motor_position", profile="corrected", inputs={"rear_axle_position": "m", "motor_axle_offset": "m"}, eq="x_ra − 0.3 m")
-def rear_motor_position_offset(rear_axle_position, motor_axle_offset):
-    """Rear motor CG 300 mm ahead of the rear axle."""
-    return rear_axle_position - motor_axle_offset
-
-
-@node("m", name="body_cg_height", profile="legacy", inputs={"vehicle_height": "m"}, eq="H101 / 3 from the ground")
-def body_cg_height_from_ground(vehicle_height):
-    """Body CG height as the script had it: a third of the height, measured from the ground."""
-    return vehicle_height / 3
-
-
-@node("m", name="body_cg_height", profile="corrected", inputs={"vehicle_height": "m", "ground_clearance": "m", "rail_height": "m"},
-      eq="floor + (H101 − floor)/3, floor = H156 + rail h")
-def body_cg_height_from_floor(vehicle_height, ground_clearance, rail_height):
-    """Body CG a third of the way from the floor (top of the frame rail) to the roof."""
-    floor = ground_clearance + rail_height
-    return floor + (vehicle_height - floor) / 3
-
-
-@node("m", name="driveline_cg_height", profile="legacy", inputs={"ground_clearance": "m", "tyre_diameter": "m"},
-      eq="H156 + r")
-def driveline_cg_height_above_clearance(ground_clearance, tyre_diameter):
-    """Height of the differentials and half shafts as the script had it: a tyre radius above H156."""
-    return ground_clearance + tyre_diameter / 2
-
-
-@node("m", name="driveline_cg_height", profile="corrected", inputs={"tyre_diameter": "m"}, eq="r (wheel centre)")
-def driveline_cg_height_wheel_centre(tyre_diameter):
-    """Differentials and half shafts sit at wheel-centre height."""
-    return tyre_diameter / 2
 
 
 @node(None, inputs={
@@ -234,6 +172,15 @@ def rail_max_moment(rail_beam):
     return rail_beam.max_moment
 
 
+@node("m**2", inputs={"rail_width": "m", "rail_height": "m", "rail_thickness": "m"}, eq="A = w·h − (w−2t)(h−2t)")
+def rail_area(rail_width, rail_height, rail_thickness):
+    """Cross-section area of one rectangular-tube frame rail."""
+    if 2 * rail_thickness >= min(rail_width, rail_height):
+        raise InputError(f"rail_thickness {rail_thickness * 1e3:g} mm leaves no hollow in a "
+                         f"{rail_width * 1e3:g} x {rail_height * 1e3:g} mm tube")
+    return rail_width * rail_height - (rail_width - 2 * rail_thickness) * (rail_height - 2 * rail_thickness)
+
+
 @node("m**4", inputs={"rail_width": "m", "rail_height": "m", "rail_thickness": "m"}, eq="I = [w h³ − (w−2t)(h−2t)³] / 12")
 def rail_second_moment(rail_width, rail_height, rail_thickness):
     """Second moment of area of one rail about its horizontal axis."""
@@ -241,7 +188,7 @@ def rail_second_moment(rail_width, rail_height, rail_thickness):
     return (rail_width * rail_height ** 3 - inner_w * inner_h ** 3) / 12
 
 
-@node("MPa", inputs={"rail_max_moment": "N*m", "rail_height": "m", "rail_second_moment": "m**4"}, eq="σ = M_max · (h/2) / I")
+@node("MPa", inputs={"rail_max_moment": "N*m", "rail_height": "m", "rail_second_moment": "m**4"}, eq="σ = M_max · (h/2) / I", role="performance")
 def rail_stress(rail_max_moment, rail_height, rail_second_moment):
     """Largest bending stress in the rail's outer fibre."""
     return rail_max_moment * rail_height / 2 / rail_second_moment / 1e6
@@ -249,14 +196,14 @@ def rail_stress(rail_max_moment, rail_height, rail_second_moment):
 
 @node("m", name="rail_deflection", profile="legacy",
       inputs={"sprung_mass": "kg", "gravity": "m/s**2", "wheelbase": "m", "steel_modulus": "Pa", "rail_second_moment": "m**4"},
-      eq="δ = m_s g L101³ / (48 E I)")
+      eq="δ = m_s g L101³ / (48 E I)", role="performance")
 def rail_deflection_midspan_point_load(sprung_mass, gravity, wheelbase, steel_modulus, rail_second_moment):
     """Deflection as the script had it (Q5): the whole sprung weight at mid-wheelbase on one rail."""
     return sprung_mass * gravity * wheelbase ** 3 / (48 * steel_modulus * rail_second_moment)
 
 
 @node("m", name="rail_deflection", profile="corrected",
-      inputs={**_BEAM_UNITS, "steel_modulus": "Pa", "rail_second_moment": "m**4"}, eq="max |y|, E I y'' = M(x), y(axles) = 0")
+      inputs={**_BEAM_UNITS, "steel_modulus": "Pa", "rail_second_moment": "m**4"}, eq="max |y|, E I y'' = M(x), y(axles) = 0", role="performance")
 def rail_deflection_elastic_curve(rail_point_loads, rail_distributed_load, vehicle_length, front_axle_position,
                                   rear_axle_position, steel_modulus, rail_second_moment):
     """Largest deflection anywhere on the rail (overhang tips included) from the elastic curve."""
@@ -264,25 +211,15 @@ def rail_deflection_elastic_curve(rail_point_loads, rail_distributed_load, vehic
                                    rail_distributed_load, steel_modulus * rail_second_moment).max_deflection
 
 
-@node("MPa", inputs={"rail_stress_limit": "MPa", "rail_stress": "MPa"}, eq="215 MPa − σ", tags=("margin",))
+@node("MPa", inputs={"rail_stress_limit": "MPa", "rail_stress": "MPa"}, eq="σ_lim − σ",
+      requirement=requires("rail_stress_ok", "> 0", "Frame-rail stress below the limit under normal loading."))
 def rail_stress_margin(rail_stress_limit, rail_stress):
     """How far the rail stress is below its limit."""
     return rail_stress_limit - rail_stress
 
 
-@node(None, inputs={"rail_stress_margin": "MPa"}, eq="σ < 215 MPa", tags=("check",))
-def rail_stress_ok(rail_stress_margin):
-    """Frame-rail stress below the limit under normal loading."""
-    return bool(rail_stress_margin > 0)
-
-
-@node("mm", inputs={"rail_deflection_limit": "mm", "rail_deflection": "mm"}, eq="15 mm − δ", tags=("margin",))
+@node("mm", inputs={"rail_deflection_limit": "mm", "rail_deflection": "mm"}, eq="δ_lim − δ",
+      requirement=requires("rail_deflection_ok", "> 0", "Frame-rail deflection below the limit."))
 def rail_deflection_margin(rail_deflection_limit, rail_deflection):
     """How far the rail deflection is below its limit."""
     return rail_deflection_limit - rail_deflection
-
-
-@node(None, inputs={"rail_deflection_margin": "mm"}, eq="δ < 15 mm", tags=("check",))
-def rail_deflection_ok(rail_deflection_margin):
-    """Frame-rail deflection below the limit."""
-    return bool(rail_deflection_margin > 0)

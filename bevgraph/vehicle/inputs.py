@@ -8,11 +8,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..data import builtin_names
-from ..errors import InputError
-from ..node import Input
-
-CONFIGURATIONS = ("FWD1", "FWD2", "RWD1", "RWD2", "AWD2", "AWD4")
+from ..engine.errors import InputError
+from ..engine.node import Input
+from .configuration import CONFIGURATIONS
+from .tables import builtin_names
 
 
 def _table_choice(kind: str, label: str):
@@ -33,8 +32,10 @@ def _table_choice(kind: str, label: str):
     return parse
 
 
-def _mm(name, default, desc, alias=None, lo=1.0, hi=20000.0):
-    return Input(name, "mm", default, desc, aliases=(alias,) if alias else (), bounds=(lo, hi), tags=("layout",))
+def _mm(name, default, desc, alias=None, lo=1.0, hi=20000.0, design=True):
+    """A side-view layout dimension; ``design``: one the designer chooses (problem.md)."""
+    return Input(name, "mm", default, desc, aliases=(alias,) if alias else (), bounds=(lo, hi),
+                 tags=("design", "layout") if design else ("layout",))
 
 
 def _x(name, default, desc):
@@ -43,7 +44,7 @@ def _x(name, default, desc):
 
 INPUTS = [
     # -- design variables
-    Input("configuration", None, "RWD2", "motor and driveline layout (number = motors)", choices=CONFIGURATIONS, tags=("design",)),
+    Input("configuration", None, "RWD2", "motor and driveline layout (number = motors)", choices=tuple(CONFIGURATIONS), tags=("design",)),
     Input("motor", None, "A", "motor + inverter pair: A, B, C or a motor-map file", parser=_table_choice("motors", "motor"), tags=("design",)),
     Input("battery_capacity", "kWh", 40.0, "battery energy", bounds=(1.0, 500.0), tags=("design",)),
     Input("drive_ratio", "", 2.0, "single final drive ratio", bounds=(0.1, 50.0), tags=("design",)),
@@ -54,15 +55,15 @@ INPUTS = [
     # -- layout (side view)
     _mm("vehicle_length", 3944.0, "overall length", "L108"),
     _mm("vehicle_height", 1420.0, "overall height", "H101"),
-    _mm("vehicle_width", 1820.0, "overall width", "W103"),
-    _mm("wheelbase", 2700.0, "wheelbase (fixed by the problem)", "L101"),
-    _mm("front_track", 1550.0, "front track", "W101"),
+    _mm("vehicle_width", 1820.0, "overall width (fixed by the problem)", "W103", design=False),
+    _mm("wheelbase", 2700.0, "wheelbase (fixed by the problem)", "L101", design=False),
+    _mm("front_track", 1550.0, "front track (fixed by the problem)", "W101", design=False),
     _mm("front_overhang", 622.0, "front overhang: bumper to front axle", "L104"),
     _mm("rear_overhang", 622.0, "rear overhang: rear axle to bumper", "L105"),
     _mm("front_h_point", 500.0, "front occupants' H-point height", "H5-1"),
     _mm("rear_h_point", 550.0, "rear occupants' H-point height", "H5-2"),
     _mm("ground_clearance", 140.0, "ground clearance", "H156", lo=0.0),
-    _mm("tyre_diameter", 659.7, "tyre outer diameter (225/45R18)"),
+    _mm("tyre_diameter", 659.7, "tyre outer diameter (225/45R18, fixed by the problem)", design=False),
     _x("x_front_cargo", 0.28, "front cargo CG position"),
     _x("x_front_motor", 0.4, "front motor and inverter CG position"),
     _x("x_front_gearbox", 0.4, "front gearbox and differential CG position"),

@@ -1,134 +1,83 @@
-"""Side-view layout requirements of the problem statement (corrected profile).
-
-The legacy study never computed these (legacy-static-lateral.md §13). The ramp angles use the
-tyre-tangent construction: a ramp touching the tyre and the lowest body point (the ground
-clearance line) at the bumper or at mid-wheelbase.
-"""
+"""The side-view layout: axle and component positions along the car and the CG heights of
+the components (legacy-static-lateral.md §3, §6; corrected.md 3)."""
 from __future__ import annotations
 
-import math
-
-from ..node import node
+from ..engine.node import node
 
 
-def ramp_angle(run: float, clearance: float, tyre_radius: float) -> float:
-    """Angle [deg] of a ramp through a body point ``run`` [m] ahead of the wheel centre at
-    height ``clearance`` [m], tangent to the tyre of ``tyre_radius`` [m] standing on the ground."""
-    d = math.hypot(run, tyre_radius - clearance)
-    if d <= tyre_radius:  # the body point is inside the tyre's reach: any ramp touches the tyre first
-        return 90.0
-    return math.degrees(math.asin(tyre_radius / d) - math.atan2(tyre_radius - clearance, run))
+@node("m", inputs={"front_overhang": "m"}, eq="L104")
+def front_axle_position(front_overhang):
+    """Front axle position from the front bumper."""
+    return front_overhang
 
 
-_GEOMETRY = {"ground_clearance": "m", "tyre_diameter": "m"}
+@node("m", inputs={"front_overhang": "m", "wheelbase": "m"}, eq="L104 + L101")
+def rear_axle_position(front_overhang, wheelbase):
+    """Rear axle position from the front bumper."""
+    return front_overhang + wheelbase
 
 
-@node("deg", profile="corrected", inputs={**_GEOMETRY, "front_overhang": "m"}, eq="tyre-tangent ramp to the front overhang at H156")
-def approach_angle(front_overhang, ground_clearance, tyre_diameter):
-    """Approach angle."""
-    return ramp_angle(front_overhang, ground_clearance, tyre_diameter / 2)
+@node("m", name="front_motor_position", profile="legacy", inputs={"x_front_motor": "m"}, eq="layout x (main 0.4, sweep 0.322)")
+def front_motor_position_layout(x_front_motor):
+    """Front motor CG position as the script placed it (main: 0.4 m, not 300 mm from the axle)."""
+    return x_front_motor
 
 
-@node("deg", profile="corrected", inputs={**_GEOMETRY, "rear_overhang": "m"}, eq="tyre-tangent ramp to the rear overhang at H156")
-def departure_angle(rear_overhang, ground_clearance, tyre_diameter):
-    """Departure angle."""
-    return ramp_angle(rear_overhang, ground_clearance, tyre_diameter / 2)
+@node("m", name="front_motor_position", profile="corrected", inputs={"front_axle_position": "m", "motor_axle_offset": "m"}, eq="x_fa − d_motor")
+def front_motor_position_offset(front_axle_position, motor_axle_offset):
+    """Front motor CG 300 mm ahead of the front axle (the problem's packaging rule)."""
+    return front_axle_position - motor_axle_offset
 
 
-@node("deg", profile="corrected", inputs={**_GEOMETRY, "wheelbase": "m"}, eq="2 × tyre-tangent ramp to mid-wheelbase at H156")
-def breakover_angle(wheelbase, ground_clearance, tyre_diameter):
-    """Ramp breakover angle."""
-    return 2 * ramp_angle(wheelbase / 2, ground_clearance, tyre_diameter / 2)
+@node("m", name="rear_motor_position", profile="legacy", inputs={"x_rear_motor": "m"}, eq="layout x (3.022)")
+def rear_motor_position_layout(x_rear_motor):
+    """Rear motor CG position as the script placed it."""
+    return x_rear_motor
 
 
-@node("deg", profile="corrected", tags=("margin",), inputs={"approach_angle": "deg", "min_ramp_angle": "deg"},
-      eq="approach − 12°")
-def approach_angle_margin(approach_angle, min_ramp_angle):
-    """How far the approach angle exceeds its 12° minimum."""
-    return approach_angle - min_ramp_angle
+@node("m", name="rear_motor_position", profile="corrected", inputs={"rear_axle_position": "m", "motor_axle_offset": "m"}, eq="x_ra − d_motor")
+def rear_motor_position_offset(rear_axle_position, motor_axle_offset):
+    """Rear motor CG 300 mm ahead of the rear axle."""
+    return rear_axle_position - motor_axle_offset
 
 
-@node(None, profile="corrected", tags=("check",), inputs={"approach_angle_margin": "deg"}, eq="≥ 12°")
-def approach_angle_ok(approach_angle_margin):
-    """Approach angle at least 12°."""
-    return bool(approach_angle_margin >= 0)
+@node("m", name="body_cg_height", profile="legacy", inputs={"vehicle_height": "m"}, eq="H101 / 3 from the ground")
+def body_cg_height_from_ground(vehicle_height):
+    """Body CG height as the script had it: a third of the height, measured from the ground."""
+    return vehicle_height / 3
 
 
-@node("deg", profile="corrected", tags=("margin",), inputs={"departure_angle": "deg", "min_ramp_angle": "deg"},
-      eq="departure − 12°")
-def departure_angle_margin(departure_angle, min_ramp_angle):
-    """How far the departure angle exceeds its 12° minimum."""
-    return departure_angle - min_ramp_angle
+@node("m", name="body_cg_height", profile="corrected", inputs={"vehicle_height": "m", "ground_clearance": "m", "rail_height": "m"},
+      eq="floor + (H101 − floor)/3, floor = H156 + rail h")
+def body_cg_height_from_floor(vehicle_height, ground_clearance, rail_height):
+    """Body CG a third of the way from the floor (top of the frame rail) to the roof."""
+    floor = ground_clearance + rail_height
+    return floor + (vehicle_height - floor) / 3
 
 
-@node(None, profile="corrected", tags=("check",), inputs={"departure_angle_margin": "deg"}, eq="≥ 12°")
-def departure_angle_ok(departure_angle_margin):
-    """Departure angle at least 12°."""
-    return bool(departure_angle_margin >= 0)
+@node("m", name="driveline_cg_height", profile="legacy", inputs={"ground_clearance": "m", "tyre_diameter": "m"},
+      eq="H156 + r")
+def driveline_cg_height_above_clearance(ground_clearance, tyre_diameter):
+    """Height of the differentials and half shafts as the script had it: a tyre radius above H156."""
+    return ground_clearance + tyre_diameter / 2
 
 
-@node("deg", profile="corrected", tags=("margin",), inputs={"breakover_angle": "deg", "min_breakover_angle": "deg"},
-      eq="breakover − 10°")
-def breakover_angle_margin(breakover_angle, min_breakover_angle):
-    """How far the ramp breakover angle exceeds its 10° minimum."""
-    return breakover_angle - min_breakover_angle
+@node("m", name="driveline_cg_height", profile="corrected", inputs={"tyre_diameter": "m"}, eq="r (wheel centre)")
+def driveline_cg_height_wheel_centre(tyre_diameter):
+    """Differentials and half shafts sit at wheel-centre height."""
+    return tyre_diameter / 2
 
 
-@node(None, profile="corrected", tags=("check",), inputs={"breakover_angle_margin": "deg"}, eq="≥ 10°")
-def breakover_angle_ok(breakover_angle_margin):
-    """Ramp breakover angle at least 10°."""
-    return bool(breakover_angle_margin >= 0)
+@node("m", name="gearbox_cg_offset", profile="legacy", inputs={"gearbox_low_length": "m", "gearbox_high_length": "m"},
+      eq="box length / 2 (the 0.3 × 0.5 m box: 0.15 m)")
+def gearbox_cg_offset_box_length(gearbox_high_torque, gearbox_low_length, gearbox_high_length):
+    """Gearbox CG above the ground-clearance line as the script had it: half the box's first
+    dimension (its length), not its height. Kept: the published CG height needs it."""
+    return (gearbox_high_length if gearbox_high_torque else gearbox_low_length) / 2
 
 
-@node("mm", profile="corrected", tags=("margin",), inputs={"ground_clearance": "mm", "min_ground_clearance": "mm"},
-      eq="H156 − 130 mm")
-def ground_clearance_margin(ground_clearance, min_ground_clearance):
-    """Ground clearance to spare. The whole model is the laden car (its mass carries the four
-    occupants and the cargo, i.e. GVWR), so H156 is read as the laden ride height."""
-    return ground_clearance - min_ground_clearance
-
-
-@node(None, profile="corrected", tags=("check",), inputs={"ground_clearance_margin": "mm"}, eq="H156 ≥ 130 mm at GVWR")
-def ground_clearance_ok(ground_clearance_margin):
-    """Ground clearance at least 130 mm fully laden."""
-    return bool(ground_clearance_margin >= 0)
-
-
-@node("mm", profile="corrected", tags=("margin",), inputs={"wheelbase": "mm", "required_wheelbase": "mm"},
-      eq="0.5 mm − |L101 − 2700 mm|")
-def wheelbase_margin(wheelbase, required_wheelbase):
-    """How close the wheelbase is to the fixed 2700 mm (positive within half a millimetre)."""
-    return 0.5 - abs(wheelbase - required_wheelbase)
-
-
-@node(None, profile="corrected", tags=("check",), inputs={"wheelbase_margin": "mm"}, eq="L101 = 2700 mm")
-def wheelbase_ok(wheelbase_margin):
-    """Wheelbase as the problem fixes it."""
-    return bool(wheelbase_margin >= 0)
-
-
-@node("", profile="corrected", tags=("margin",), inputs={"cargo_mass": "kg", "required_cargo_mass": "kg",
-      "cargo_space": "m**3", "cargo_volume": "m**3"}, eq="min(m_c / 28 kg, V / 0.30 m³) − 1")
-def cargo_margin(cargo_mass, required_cargo_mass, cargo_space, cargo_volume):
-    """Relative cargo capacity to spare (mass and volume, the tighter one)."""
-    return min(cargo_mass / required_cargo_mass, cargo_space / cargo_volume) - 1.0
-
-
-@node(None, profile="corrected", tags=("check",), eq="28 kg and 0.30 m³")
-def cargo_ok(cargo_margin):
-    """Carries 28 kg and 0.30 m³ of cargo."""
-    return bool(cargo_margin >= 0)
-
-
-@node("mm", profile="corrected", tags=("margin",),
-      inputs={"vehicle_length": "mm", "front_overhang": "mm", "wheelbase": "mm", "rear_overhang": "mm"},
-      eq="1 mm − |L104 + L101 + L105 − L108|")
-def layout_length_margin(vehicle_length, front_overhang, wheelbase, rear_overhang):
-    """How well the overhangs and wheelbase add up to the overall length (positive within 1 mm)."""
-    return 1.0 - abs(front_overhang + wheelbase + rear_overhang - vehicle_length)
-
-
-@node(None, profile="corrected", tags=("check",), inputs={"layout_length_margin": "mm"}, eq="L104 + L101 + L105 = L108")
-def layout_length_ok(layout_length_margin):
-    """The side-view layout is consistent: the beam's rear overhang is the one the departure angle uses."""
-    return bool(layout_length_margin >= 0)
+@node("m", name="gearbox_cg_offset", profile="corrected", inputs={"gearbox_low_height": "m", "gearbox_high_height": "m"},
+      eq="box height / 2")
+def gearbox_cg_offset_box_height(gearbox_high_torque, gearbox_low_height, gearbox_high_height):
+    """Gearbox CG above the ground-clearance line: half the packaging box's height."""
+    return (gearbox_high_height if gearbox_high_torque else gearbox_low_height) / 2

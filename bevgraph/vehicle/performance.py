@@ -8,12 +8,9 @@ from __future__ import annotations
 
 import math
 
-from ..node import node
+from ..engine.node import node, requires
 from ..solvers import longitudinal as sim
-
-# configuration -> (front driven, rear driven, motors per driven axle n_ax)
-DRIVELINE = {"FWD1": (True, False, 1), "FWD2": (True, False, 2), "RWD1": (False, True, 1),
-             "RWD2": (False, True, 2), "AWD2": (True, True, 1), "AWD4": (True, True, 2)}
+from .configuration import CONFIGURATIONS
 
 _PLANT_UNITS = {
     "mass": "kg", "cg_a": "m", "cg_b": "m", "cg_height": "m", "wheelbase": "m", "tyre_diameter": "m",
@@ -40,7 +37,8 @@ def longitudinal_plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, ty
                        brake_gain, driveline_efficiency, drive_ratio, motor_count, battery_capacity, useful_capacity,
                        rotating_mass_factor, gravity, driver_kp, driver_ki, grade_force_includes_g):
     """The plant of the longitudinal runs: masses, CG, road loads, driveline, battery, driver."""
-    front, rear, per_axle = DRIVELINE[configuration]
+    layout = CONFIGURATIONS[configuration]
+    front, rear, per_axle = layout.front_driven, layout.rear_driven, layout.motors_per_driven_axle
     return sim.Vehicle(
         mass=mass, cg_a=cg_a, cg_b=cg_b, cg_height=cg_height, wheelbase=wheelbase, tyre_radius=tyre_diameter / 2,
         frontal_area=vehicle_width * vehicle_height, drag_coefficient=drag_coefficient, air_density=air_density,
@@ -97,7 +95,7 @@ def slope_run_steady_state(longitudinal_plant, motor_map, slope_grade, slope_spe
 
 # -- what the user reads
 
-@node("km/h", name="top_speed", profile="legacy", eq="3.6 · max v over the major steps")
+@node("km/h", name="top_speed", profile="legacy", eq="3.6 · max v over the major steps", role="performance")
 def top_speed_sampled(max_run):
     """Top speed as the legacy model logged it: the sampled maximum, cut-off chatter included."""
     return max_run.top_speed * 3.6
@@ -109,31 +107,33 @@ def top_speed_solution(longitudinal_plant, motor_map):
     return sim.top_speed(longitudinal_plant, motor_map)
 
 
-@node("km/h", name="top_speed", profile="corrected", eq="= top_speed_solution")
+@node("km/h", name="top_speed", profile="corrected", eq="= top_speed_solution", role="performance")
 def top_speed_sustainable(top_speed_solution):
     """Highest sustainable speed on the flat."""
     return top_speed_solution.speed * 3.6
 
 
-@node("km/h", eq="ω_max · r / i")
+@node("km/h", eq="ω_max · r / i", role="performance")
 def cutoff_speed(longitudinal_plant, motor_map):
     """Speed at which the motor reaches its cut-off speed."""
     return sim.cutoff_speed(longitudinal_plant, motor_map) * 3.6
 
 
-@node("s", name="accel_0_100", profile="legacy", eq="first major step at or above 100 km/h, else 1 s")
+@node("s", name="accel_0_100", profile="legacy", eq="first major step at or above 100 km/h, else 1 s",
+      role="performance")
 def accel_0_100_sampled(max_run):
     """0-100 km/h time as logged: a multiple of the step, 1 s when 100 km/h is never reached."""
     return max_run.accel_0_100
 
 
-@node("s", name="accel_0_100", profile="corrected", eq="interpolated 100 km/h crossing, inf if never")
+@node("s", name="accel_0_100", profile="corrected", eq="interpolated 100 km/h crossing, inf if never",
+      role="performance")
 def accel_0_100_crossing(max_run):
     """0-100 km/h time (infinite when 100 km/h is never reached)."""
     return max_run.accel_0_100
 
 
-@node("km", eq="distance when the useful energy is used / 1000")
+@node("km", eq="distance when the useful energy is used", role="performance")
 def range(range_run):
     """Distance on one charge over repeated drive cycles."""
     if not range_run.finished:
@@ -141,21 +141,24 @@ def range(range_run):
     return range_run.range / 1000
 
 
-@node("Wh/km", eq="E_used / range")
+@node("Wh/km", eq="E_used / range", role="performance")
 def energy_per_km(range_run):
     """Electrical energy drawn per kilometre of the range run."""
     return range_run.energy_per_km
 
 
-@node("", name="slope_margin", profile="legacy", inputs={"slope_speed": "m/s"}, tags=("margin",),
-      eq="1 − |v − v_ref| / 1 mm/s at 1000 s")
+@node("", name="slope_margin", profile="legacy", inputs={"slope_speed": "m/s"},
+      eq="1 − |v − v_ref| / 1 mm/s at 1000 s",
+      requirement=requires("slope_ok", "> 0", "Legacy slope test: the PI driver converged to 30 km/h "
+                           "(practically always true: no g in the grade force)."))
 def slope_margin_speed_error(slope_run, slope_speed):
     """Legacy pass test as a margin: how far the final speed error is inside the 1 mm/s tolerance."""
     return 1.0 - abs(slope_run.error) / 1e-3
 
 
-@node("", name="slope_margin", profile="corrected", tags=("margin",),
-      eq="min(traction margin / traction limit, torque margin / torque limit)")
+@node("", name="slope_margin", profile="corrected",
+      eq="min(traction margin / traction limit, torque margin / torque limit)",
+      requirement=requires("slope_ok", ">= 0", "Climbs a 12 % grade at 30 km/h in steady state."))
 def slope_margin_relative(slope_run):
     """Relative margin of the grade check: the tighter of traction and continuous torque."""
     return min(slope_run.traction_margin / slope_run.traction_limit if slope_run.traction_limit > 0 else -math.inf,
@@ -168,28 +171,16 @@ def slope_speed_error(slope_run):
     return slope_run.error
 
 
-@node("N", profile="corrected", eq="μ Σ F_z(driven) − F_required")
+@node("N", profile="corrected", eq="μ Σ F_z,driven − F_required")
 def slope_traction_margin(slope_run):
     """Traction to spare holding 30 km/h on the grade."""
     return slope_run.traction_margin
 
 
-@node("N*m", profile="corrected", eq="0.7 · T_peak(ω) − T_required")
+@node("N*m", profile="corrected", eq="f_cont · T_peak(ω) − T_required")
 def slope_torque_margin(slope_run):
     """Continuous torque to spare (per motor) holding 30 km/h on the grade."""
     return slope_run.torque_margin
-
-
-@node(None, name="slope_ok", profile="legacy", tags=("check",), eq="|v − v_ref| < 1 mm/s at 1000 s")
-def slope_ok_converged(slope_run):
-    """Legacy slope test: the PI driver converged to 30 km/h (practically always true: no g in the grade force)."""
-    return bool(slope_run.passed)
-
-
-@node(None, name="slope_ok", profile="corrected", tags=("check",), eq="traction and continuous torque suffice")
-def slope_ok_steady_state(slope_run):
-    """Climbs a 12 % grade at 30 km/h in steady state."""
-    return bool(slope_run.ok)
 
 
 @node(None, profile="corrected", eq="RMS over the first lap of the range run (a lap from rest)")
@@ -199,21 +190,22 @@ def continuous_torque_run(longitudinal_plant, motor_map, cycle, continuous_torqu
                                        continuous_fraction=continuous_torque_fraction, range_run=range_run)
 
 
-@node("N*m", profile="corrected", tags=("margin",), inputs={"slope_torque_margin": "N*m"},
-      eq="min(0.7 · T_peak(ω_rms) − T_rms on the cycle, the grade's torque margin)")
+@node("N*m", profile="corrected", inputs={"slope_torque_margin": "N*m"},
+      eq="min(f_cont · T_peak(ω_rms) − T_rms on the cycle, the grade's torque margin)",
+      requirement=requires("continuous_torque_ok", ">= 0",
+                           "Never exceeds the continuous torque limit in continuous operation (cycle and grade)."))
 def continuous_torque_margin(continuous_torque_run, slope_torque_margin):
     """Continuous torque to spare per motor, in the tighter of the cycle and the 12 % grade."""
     return min(continuous_torque_run.margin, slope_torque_margin)
 
 
-@node(None, profile="corrected", tags=("check",), inputs={"continuous_torque_margin": "N*m"},
-      eq="T_rms ≤ 0.7 · T_peak(ω_rms) and slope_ok")
-def continuous_torque_ok(continuous_torque_margin, slope_ok):
-    """Never exceeds the continuous torque limit in continuous operation (cycle and grade)."""
-    return bool(continuous_torque_margin >= 0 and slope_ok)
-
-
-@node(None, profile="corrected", tags=("check",), inputs={"accel_0_100": "s"}, eq="0-100 km/h reached")
-def accel_ok(accel_0_100):
-    """Reaches 100 km/h at all (an infinite 0-100 time makes the design infeasible)."""
-    return bool(math.isfinite(accel_0_100))
+@node("km/h", profile="corrected", inputs={"top_speed": "km/h"},
+      eq="v_top − 100 km/h if 100 km/h is reached, else (highest speed of the run) − 100 km/h",
+      requirement=requires("accel_ok", "> 0", "Reaches 100 km/h (an infinite 0-100 time makes the design infeasible)."))
+def accel_margin(max_run, top_speed):
+    """Speed to spare above 100 km/h: the top speed when the full-throttle run reaches 100 km/h,
+    else how far below 100 km/h the run (or the top speed) stayed."""
+    if math.isfinite(max_run.accel_0_100):
+        return top_speed - 100.0
+    reached = float(max_run.trace.speed.max()) * 3.6 if max_run.trace.speed.size else top_speed
+    return min(reached, top_speed) - 100.0

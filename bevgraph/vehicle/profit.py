@@ -11,7 +11,7 @@ import math
 
 from scipy.special import lambertw
 
-from ..node import node
+from ..engine.node import node
 
 _WEIGHTS = {"price_weight": "1/USD", "range_weight": "1/km", "accel_weight": "1/s", "top_speed_weight": "h/km"}
 
@@ -34,7 +34,7 @@ def attribute_log_utility(range_weight, accel_weight, top_speed_weight, range, a
     return range_weight * range + accel_weight * accel_0_100 + top_speed_weight * top_speed
 
 
-@node("USD", inputs={"cost": "USD", "price_weight": "1/USD"}, eq="p* = cost − (1 + W(z))/β_p, z = exp(β_p·cost + ln u − 1 − ln u_c)")
+@node("USD", inputs={"cost": "USD", "price_weight": "1/USD"}, eq="p* = cost − (1 + W(z))/β_p, z = exp(β_p·cost + ln u − 1 − ln u_c)", role="performance")
 def price(cost, price_weight, attribute_log_utility, competitor_log_utility):
     """Profit-maximising price."""
     log_z = price_weight * cost + attribute_log_utility - 1.0 - competitor_log_utility
@@ -46,14 +46,14 @@ def price(cost, price_weight, attribute_log_utility, competitor_log_utility):
     return cost - (1.0 + w) / price_weight
 
 
-@node("vehicle", inputs={"market_size": "vehicle", "price_weight": "1/USD", "price": "USD"}, eq="D = N u / (u + u_c)")
+@node("vehicle", inputs={"market_size": "vehicle", "price_weight": "1/USD", "price": "USD"}, eq="D = N u / (u + u_c)", role="performance")
 def demand(market_size, price_weight, price, attribute_log_utility, competitor_log_utility):
     """Vehicles sold at the optimal price."""
     diff = competitor_log_utility - (price_weight * price + attribute_log_utility)
     return market_size / (1.0 + math.exp(diff)) if diff < 700 else 0.0
 
 
-@node("USD", inputs={"price": "USD", "cost": "USD", "demand": "vehicle"}, eq="Π = (p − cost) · D")
+@node("USD", inputs={"price": "USD", "cost": "USD", "demand": "vehicle"}, eq="Π = (p − cost) · D", role="objective")
 def profit(price, cost, demand):
     """Profit of the enterprise: the objective."""
     return (price - cost) * demand

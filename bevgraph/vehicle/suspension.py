@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from ..node import node
+from ..engine.node import node, requires
 
 
 @node("kg", inputs={"sprung_mass": "kg"}, eq="m_s (1 − x_cg/L) / 2")
@@ -52,49 +52,49 @@ _F = {"corner_sprung_mass_front": "kg", "ride_frequency_front": "Hz"}
 _R = {"corner_sprung_mass_rear": "kg", "ride_frequency_rear": "Hz"}
 
 
-@node("N/m", name="spring_rate_front", profile="legacy", inputs=_F, eq="k = 4π² f² m_c MR² (Q8)")
+@node("N/m", name="spring_rate_front", profile="legacy", inputs=_F, eq="k = 4π² f² m_c MR² (Q8)", role="performance")
 def spring_rate_front_legacy(corner_sprung_mass_front, ride_frequency_front, motion_ratio):
     """Front spring rate as the script had it: natural frequency, MR² multiplying (Q8)."""
     return _legacy_spring(corner_sprung_mass_front, ride_frequency_front, motion_ratio)
 
 
-@node("N/m", name="spring_rate_rear", profile="legacy", inputs=_R, eq="k = 4π² f² m_c MR² (Q8)")
+@node("N/m", name="spring_rate_rear", profile="legacy", inputs=_R, eq="k = 4π² f² m_c MR² (Q8)", role="performance")
 def spring_rate_rear_legacy(corner_sprung_mass_rear, ride_frequency_rear, motion_ratio):
     """Rear spring rate as the script had it (Q8)."""
     return _legacy_spring(corner_sprung_mass_rear, ride_frequency_rear, motion_ratio)
 
 
-@node("N*s/m", name="damping_front", profile="legacy", inputs=_F, eq="c = 4π ζ f m_c")
+@node("N*s/m", name="damping_front", profile="legacy", inputs=_F, eq="c = 4π ζ f m_c", role="performance")
 def damping_front_legacy(corner_sprung_mass_front, ride_frequency_front, damping_ratio):
     """Front damping as the script had it (no motion ratio)."""
     return _legacy_damper(corner_sprung_mass_front, ride_frequency_front, damping_ratio)
 
 
-@node("N*s/m", name="damping_rear", profile="legacy", inputs=_R, eq="c = 4π ζ f m_c")
+@node("N*s/m", name="damping_rear", profile="legacy", inputs=_R, eq="c = 4π ζ f m_c", role="performance")
 def damping_rear_legacy(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio):
     """Rear damping as the script had it (no motion ratio)."""
     return _legacy_damper(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio)
 
 
-@node("N/m", name="spring_rate_front", profile="corrected", inputs=_F, eq="k = m ω_n² / MR², ω_n from the resonance peak")
+@node("N/m", name="spring_rate_front", profile="corrected", inputs=_F, eq="k = m ω_n² / MR², ω_n from the resonance peak", role="performance")
 def spring_rate_front_resonance(corner_sprung_mass_front, ride_frequency_front, damping_ratio, motion_ratio):
     """Front spring rate whose quarter car resonates at the target ride frequency."""
     return corrected_spring(corner_sprung_mass_front, ride_frequency_front, damping_ratio, motion_ratio)
 
 
-@node("N/m", name="spring_rate_rear", profile="corrected", inputs=_R, eq="k = m ω_n² / MR², ω_n from the resonance peak")
+@node("N/m", name="spring_rate_rear", profile="corrected", inputs=_R, eq="k = m ω_n² / MR², ω_n from the resonance peak", role="performance")
 def spring_rate_rear_resonance(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio, motion_ratio):
     """Rear spring rate whose quarter car resonates at the target ride frequency."""
     return corrected_spring(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio, motion_ratio)
 
 
-@node("N*s/m", name="damping_front", profile="corrected", inputs=_F, eq="c = 2 ζ √(k_w m) / MR²")
+@node("N*s/m", name="damping_front", profile="corrected", inputs=_F, eq="c = 2 ζ √(k_w m) / MR²", role="performance")
 def damping_front_resonance(corner_sprung_mass_front, ride_frequency_front, damping_ratio, motion_ratio):
     """Front damper rate for ζ = 0.3 at the wheel."""
     return corrected_damper(corner_sprung_mass_front, ride_frequency_front, damping_ratio, motion_ratio)
 
 
-@node("N*s/m", name="damping_rear", profile="corrected", inputs=_R, eq="c = 2 ζ √(k_w m) / MR²")
+@node("N*s/m", name="damping_rear", profile="corrected", inputs=_R, eq="c = 2 ζ √(k_w m) / MR²", role="performance")
 def damping_rear_resonance(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio, motion_ratio):
     """Rear damper rate for ζ = 0.3 at the wheel."""
     return corrected_damper(corner_sprung_mass_rear, ride_frequency_rear, damping_ratio, motion_ratio)
@@ -108,11 +108,12 @@ def quarter_car_resonance(corner_mass, spring_rate, damper_rate, motion_ratio):
     return omega_n * _resonance_ratio(zeta) / (2 * math.pi), zeta
 
 
-@node("", profile="corrected", tags=("margin",), inputs={
+@node("", profile="corrected", inputs={
     "corner_sprung_mass_front": "kg", "corner_sprung_mass_rear": "kg", "spring_rate_front": "N/m",
     "spring_rate_rear": "N/m", "damping_front": "N*s/m", "damping_rear": "N*s/m",
     "ride_frequency_front": "Hz", "ride_frequency_rear": "Hz"},
-    eq="tol − max |f_res / f_target − 1|, |ζ / 0.3 − 1|")
+    eq="tol − max |f_res / f_target − 1|, |ζ / ζ_target − 1|",
+    requirement=requires("ride_frequency_ok", ">= 0", "Ride frequency 1.2 Hz front, 1.44 Hz rear, damping at 30 % of critical."))
 def ride_frequency_margin(corner_sprung_mass_front, corner_sprung_mass_rear, spring_rate_front, spring_rate_rear,
                           damping_front, damping_rear, ride_frequency_front, ride_frequency_rear, damping_ratio,
                           motion_ratio, ride_frequency_tolerance):
@@ -123,9 +124,3 @@ def ride_frequency_margin(corner_sprung_mass_front, corner_sprung_mass_rear, spr
         f, zeta = quarter_car_resonance(mass, k, c, motion_ratio)
         worst = max(worst, abs(f / target - 1), abs(zeta / damping_ratio - 1) if damping_ratio > 0 else 0.0)
     return ride_frequency_tolerance - worst
-
-
-@node(None, profile="corrected", tags=("check",), eq="resonance at 1.2 / 1.44 Hz, ζ = 0.3")
-def ride_frequency_ok(ride_frequency_margin):
-    """Ride frequency 1.2 Hz front, 1.44 Hz rear, damping at 30 % of critical."""
-    return bool(ride_frequency_margin >= 0)

@@ -1,40 +1,33 @@
-"""Evaluating many designs: one model per worker, batches of designs, local or Dask workers.
+"""Evaluating designs for the drivers: the job a worker rebuilds its model from, the
+evaluator that turns a design into a result row, and the sweep's cache policy.
 
 A worker loads the model once (per job) and then only ``set``s the variables that changed
 from its previous design, so the session keeps every node that does not depend on them (the
 skidpad of designs that differ only in the drive ratio). Expensive results go to the shared
-disk cache unless they are large (see :class:`SweepCache`). Engines take batches of
-``(index, {name: value})`` and yield lists of result rows as batches finish.
+disk cache unless they are large (see :class:`SweepCache`).
 """
 from __future__ import annotations
 
-import contextlib
 import hashlib
-import math
-import multiprocessing
 import os
-import signal
 import tempfile
 import threading
-import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, fields, is_dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterable, Iterator
+from typing import Any, Iterable
 
 import numpy as np
 
-from ..cache import ResultCache, cache_key
-from ..errors import BevgraphError, InputError
-from ..model import Model, load
+from ..api import load
+from ..engine.cache import ResultCache, cache_key
+from ..engine.errors import BevgraphError, InputError
+from ..engine.model import Model
 
 # A full simulation result carries its traces (megabytes); the disk cache keeps only small
 # entries, or a 1800-design sweep would write tens of gigabytes. Large ones stay in memory.
 DISK_ENTRY_LIMIT = 256 * 1024  # bytes of array data
 MEMORY_ENTRIES = 8
 STATUS_COLUMNS = ("feasible", "failed_check", "skipped", "error")
-CONNECT_TIMEOUT = 10.0  # [s] to reach a Dask scheduler
 ROW_VERSION = "1"  # of the cached result rows
 INTERNAL = "internal error"  # rows with a bug's error text are not cached
 _MISSING = object()
@@ -117,12 +110,6 @@ class Job:
         return load(path, self.profile, cache=cache, set=dict(self.sets))
 
 
-def is_cheap(model: Model, name: str) -> bool:
-    """No expensive node computes it or any of its ancestors."""
-    g = model.graph
-    return not g.nodes[name].expensive and not any(g.nodes[a].expensive for a in g.ancestors(name))
-
-
 def plain_value(value: Any) -> Any:
     """A CSV-ready scalar: bool, float or text."""
     if isinstance(value, (bool, np.bool_)):
@@ -145,11 +132,10 @@ class DesignEvaluator:
         self.skip_infeasible = skip_infeasible
         self.identity = identity
         outputs = model.outputs()
-        tags = {n: model.graph.nodes[n].tags for n in outputs}
         self.outputs = outputs
-        self.cheap = [n for n in outputs if is_cheap(model, n)]
+        self.cheap = [n for n in outputs if not model.graph.needs_expensive(n)]
         self.costly = [n for n in outputs if n not in self.cheap]
-        self.checks = [n for n in self.cheap + self.costly if "check" in tags[n]]
+        self.checks = [n for n in self.cheap + self.costly if model.graph.is_check(n)]
         self.current: dict[str, Any] = {}
 
     def columns(self, inputs: Iterable[str]) -> list[str]:
@@ -239,163 +225,3 @@ def evaluate_batch(job: Job, batch: list[tuple[int, dict[str, Any]]]) -> list[di
     """Worker entry point: the rows of a batch of designs, in the batch's order."""
     evaluator = evaluator_for(job)
     return [evaluator.evaluate(index, values) for index, values in batch]
-
-
-def _worker_init(parent: int) -> None:
-    """Workers leave Ctrl-C to the driver, which stops the pool (no traceback per worker), die
-    on SIGTERM (not the driver's handler, inherited by fork), and exit when the driver is gone
-    (killed with -9, it cannot stop them itself)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-
-    def watch() -> None:
-        while os.getppid() == parent:
-            time.sleep(0.5)
-        os._exit(1)
-
-    threading.Thread(target=watch, daemon=True).start()
-
-
-class WorkerError(BevgraphError):
-    """The parallel engine itself failed (a worker process died, the cluster went away)."""
-
-
-class LocalEngine:
-    """Local worker processes (``workers`` > 1), or this process itself."""
-
-    def __init__(self, workers: int):
-        self.workers = max(1, workers)
-
-    def run(self, job: Any, batches: list[list], task: Callable = evaluate_batch) -> Iterator[list[dict]]:
-        """``task(job, batch)`` of every batch, yielded as batches finish (all submitted at once)."""
-        if self.workers == 1 or len(batches) <= 1:
-            for batch in batches:
-                yield task(job, batch)
-            return
-        methods = multiprocessing.get_all_start_methods()
-        context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-        pool = ProcessPoolExecutor(max_workers=min(self.workers, len(batches)), mp_context=context,
-                                   initializer=_worker_init, initargs=(os.getpid(),))
-        finished = False
-        try:
-            pending = {pool.submit(task, job, b) for b in batches}
-            while pending:
-                # wake up now and then: a blocked wait would hold Ctrl-C / SIGTERM until a batch ends
-                done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
-                for future in done:
-                    try:
-                        result = future.result()
-                    except BrokenProcessPool as exc:
-                        raise WorkerError(f"a worker process died ({exc}); the rows written so far are kept") from None
-                    yield result
-            finished = True
-        finally:
-            if not finished:  # interrupted or failed: do not wait for the running batches
-                for process in list(getattr(pool, "_processes", {}).values()):  # no public API before 3.14
-                    process.terminate()
-            pool.shutdown(wait=True, cancel_futures=True)
-
-    def close(self) -> None:
-        pass
-
-
-class DaskEngine:
-    """An existing Dask distributed cluster (its workers need bevgraph installed); connects at once."""
-
-    def __init__(self, address: str):
-        try:
-            from distributed import Client
-            from distributed.comm.addressing import parse_address, parse_host_port
-        except ImportError:
-            raise InputError("--scheduler needs Dask distributed: pip install 'dask[distributed]'") from None
-        try:  # a malformed address fails here, before a Client half-exists (its cleanup would stall)
-            scheme, location = parse_address(address)
-            if scheme in ("tcp", "tls"):
-                parse_host_port(location)
-        except ValueError as exc:
-            raise InputError(f"--scheduler {address!r}: {exc}; give e.g. tcp://127.0.0.1:8786") from None
-        try:
-            self.client = Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise InputError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
-        self.address = address
-
-    def run(self, job: Any, batches: list[list], task: Callable = evaluate_batch) -> Iterator[list[dict]]:
-        from distributed import as_completed
-
-        futures = [self.client.submit(task, job, b, pure=False) for b in batches]
-        try:
-            for future in as_completed(futures, loop=self.client.loop):
-                try:
-                    result = future.result()
-                except BevgraphError:
-                    raise
-                except Exception as exc:  # the cluster's failures (a killed worker, a lost scheduler)
-                    raise WorkerError(f"the Dask cluster at {self.address} failed a batch: {type(exc).__name__}: {exc}") from None
-                yield result
-        finally:
-            for f in futures:
-                f.cancel()
-
-    def close(self) -> None:
-        self.client.close()
-
-
-@contextlib.contextmanager
-def open_engine(workers: int, scheduler: str | None = None):
-    """The engine of a run: the Dask cluster at ``scheduler``, else ``workers`` local processes.
-
-    ``engine.run(job, batches, task)`` yields ``task(job, batch)`` (rows) as batches finish;
-    ``task`` must be importable by the workers.
-    """
-    engine = DaskEngine(scheduler) if scheduler else LocalEngine(workers)
-    try:
-        yield engine
-    finally:
-        engine.close()
-
-
-def default_workers() -> int:
-    return os.cpu_count() or 1
-
-
-class Progress:
-    """A one-line progress bar with rate and ETA on stderr, drawn only on a terminal."""
-
-    def __init__(self, total: int, label: str, stream=None, every: float = 0.2):
-        import sys
-
-        self.stream = stream or sys.stderr
-        self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())
-        self.total, self.label, self.every = total, label, every
-        self.done = 0
-        self.start = self.last = time.perf_counter()
-
-    def update(self, n: int) -> None:
-        self.done += n
-        now = time.perf_counter()
-        if self.enabled and (now - self.last >= self.every or self.done >= self.total):
-            self.last = now
-            rate = self.done / max(now - self.start, 1e-9)
-            eta = (self.total - self.done) / rate if rate > 0 else math.inf
-            width = 30
-            fill = int(width * self.done / max(self.total, 1))
-            self.stream.write(f"\r{self.label} [{'#' * fill}{'.' * (width - fill)}] {self.done}/{self.total} "
-                              f"{rate:.1f}/s ETA {_clock(eta)} ")
-            self.stream.flush()
-
-    def close(self) -> None:
-        if self.enabled:
-            self.stream.write("\n")
-            self.stream.flush()
-
-    @property
-    def elapsed(self) -> float:
-        return time.perf_counter() - self.start
-
-
-def _clock(seconds: float) -> str:
-    if not math.isfinite(seconds):
-        return "--:--"
-    s = int(round(seconds))
-    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"

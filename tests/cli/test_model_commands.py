@@ -90,8 +90,10 @@ def test_order_lists_mass_before_frame_rail_before_cg_before_cost(cli):
         names = line.partition(": ")[2].split(", ")
         position.update({n: len(position) + i for i, n in enumerate(names)})
     assert position["mass"] < position["rail_stress"] < position["cg_ratio"] < position["cost"] < position["profit"]
-    assert out.splitlines()[0].startswith("stage 1 (mass): ")
-    assert [line.split()[2] for line in out.splitlines()[:4]] == ["(mass):", "(frame_rail):", "(cg):", "(cost):"]
+    assert out.splitlines()[0].startswith("stage 1 (tables): ")  # the motor map and cycle are read first
+    groups = [line.split()[2] for line in out.splitlines()]
+    assert groups[:6] == ["(tables):", "(configuration):", "(driveline):", "(mass):", "(layout):", "(frame_rail):"]
+    assert groups.index("(frame_rail):") < groups.index("(cg):") < groups.index("(cost):")
     code, out, _ = cli("order", "--generations", "cost")
     stages = [line.partition(": ")[2].split(", ") for line in out.splitlines()]
     assert stages[-1] == ["cost"] and "frame_mass" in stages[1] and "rail_stress" not in out
@@ -99,7 +101,12 @@ def test_order_lists_mass_before_frame_rail_before_cg_before_cost(cli):
 
 def test_nodes_graph_and_check(cli):
     code, out, _ = cli("nodes", "--format", "markdown")
-    assert code == 0 and "| profit | $ | computed |" in out and "vehicle_length (L108)" in out
+    assert code == 0 and "| profit | $ | Π = (p − cost) · D |" in out and "vehicle_length (L108)" in out
+    sections = [line for line in out.splitlines() if line.startswith("## ")]
+    assert sections == ["## Objective", "## Performance measures", "## Requirements (checks)", "## Requirement margins",
+                        "## Design variables", "## Intermediate variables", "## Parameters"]
+    design = out.split("## Design variables")[1].split("## ")[0]
+    assert "| battery_capacity | kWh |" in design and "rail_stress_limit" not in design
     code, out, _ = cli("graph", "cost", "--format", "mermaid")
     assert code == 0 and out.startswith("flowchart LR") and "-->" in out and "profit" not in out
     code, out, _ = cli("graph", "rail_stress", "--format", "dot")
@@ -132,3 +139,19 @@ def test_explain_json_is_the_tree(cli):
     assert children["battery_capacity"]["origin"] == "aue881_final.toml" and children["battery_capacity"]["value"] == 40.0
     assert children["electronics_cost"]["origin"] == "default"
     assert children["gearbox_cost"]["truncated"] is True and children["differentials_cost"]["children"] == []
+
+
+def test_nodes_by_role(cli):
+    code, out, _ = cli("nodes", "--role", "objective")
+    assert code == 0 and [line.split()[0] for line in out.splitlines()] == ["profit"]
+    code, out, _ = cli("nodes", "--role", "design")
+    names = {line.split()[0] for line in out.splitlines()}
+    assert names == {"configuration", "motor", "battery_capacity", "drive_ratio", "rail_width", "rail_height",
+                     "rail_thickness", "vehicle_length", "vehicle_height", "front_overhang", "rear_overhang",
+                     "front_h_point", "rear_h_point", "ground_clearance"}
+    code, out, _ = cli("nodes", "--format", "json", "--profile", "legacy")
+    nodes = {n["name"]: n for n in json.loads(out)}
+    assert nodes["rail_stress_ok"]["role"] == "requirement" and nodes["rail_stress_ok"]["margin"] == "rail_stress_margin"
+    assert nodes["rail_stress_margin"]["role"] == "margin" and nodes["rail_stress_margin"]["check"] == "rail_stress_ok"
+    assert nodes["gravity"]["role"] == "parameter" and nodes["cg_b"]["role"] == "intermediate"
+    assert nodes["range"]["role"] == "performance"

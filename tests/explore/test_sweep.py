@@ -14,8 +14,8 @@ import pytest
 
 import bevgraph
 from conftest import run_cli as run
-from bevgraph.errors import InputError
-from bevgraph.explore import engine
+from bevgraph.engine.errors import InputError
+from bevgraph.explore import evaluation, executors
 from bevgraph.explore.recorder import read_meta, read_results
 
 SWEEP = "models/aue881_sweep.toml"
@@ -57,7 +57,7 @@ def test_legacy_rows_equal_direct_evaluation(legacy_table):
                 assert row[name] == str(value), name
             else:
                 assert float(row[name]) == value or (math.isnan(value) and row[name] == "nan"), (index, name)
-        assert row["feasible"] == str(all(m.value(c) for c in m.outputs() if "check" in m.node(c).tags))
+        assert row["feasible"] == str(all(m.value(c) for c in m.checks()))
     sweep_design = table[16]
     assert (sweep_design["configuration"], sweep_design["motor"], sweep_design["battery_capacity"],
             sweep_design["drive_ratio"]) == ("RWD2", "A", "40.0", "2.0")
@@ -149,7 +149,7 @@ def test_dask_cluster_gives_the_same_table(legacy_table, tmp_path, cli):
 
 def test_unreachable_scheduler_is_one_line(cli, tmp_path, monkeypatch):
     pytest.importorskip("distributed")
-    monkeypatch.setattr(engine, "CONNECT_TIMEOUT", 1.0)
+    monkeypatch.setattr(executors, "CONNECT_TIMEOUT", 1.0)
     code, _, err = cli("sweep", "--model", SWEEP, *GRID, "--out", tmp_path / "x.csv", "--scheduler", "tcp://127.0.0.1:9")
     assert code == 2 and "cannot reach the Dask scheduler" in err and err.count("\n") == 1
 

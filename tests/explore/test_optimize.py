@@ -5,7 +5,7 @@ import pytest
 
 import bevgraph
 from bevgraph.cli import main
-from bevgraph.explore import engine, optimize as opt
+from bevgraph.explore import evaluation, optimize as opt
 from bevgraph.explore.grid import build_axes
 from bevgraph.explore.recorder import read_results
 from bevgraph.explore.sweep import run_sweep
@@ -21,7 +21,7 @@ def result(tmp_path_factory):
         mp.setenv("BEVGRAPH_CACHE_DIR", str(tmp_path_factory.mktemp("opt") / "cache"))
         m = bevgraph.load(SWEEP, "corrected", cache=False)
         space = opt.make_space(m, **BOX)
-        job = engine.Job.create(SWEEP, "corrected", {}, str(tmp_path_factory.getbasetemp() / "opt-cache"))
+        job = evaluation.Job.create(SWEEP, "corrected", {}, str(tmp_path_factory.getbasetemp() / "opt-cache"))
         return m, opt.optimize(m, job, space, seed=3, screen=4, maxfev=12, workers=2)
 
 
@@ -31,7 +31,7 @@ def test_best_design_passes_every_check_through_the_graph(result):
     assert best is res.per_configuration["AWD2"] and best["feasible"]
     design = {k: best[k] for k in opt.DESIGN_VARIABLES}
     fresh = bevgraph.load(SWEEP, "corrected", cache=False, set=design)
-    checks = [n for n in fresh.outputs() if "check" in fresh.node(n).tags]
+    checks = fresh.checks()
     assert len(checks) >= 10 and all(fresh.value(c) for c in checks)
     assert fresh.value("profit") == best["profit"]
     assert 30 <= best["battery_capacity"] <= 50 and 3 <= best["drive_ratio"] <= 5
@@ -42,7 +42,7 @@ def test_best_design_passes_every_check_through_the_graph(result):
 def test_best_design_beats_every_feasible_design_of_the_sweep_grid(result, tmp_path):
     m, res = result
     axes = build_axes(m, ["configuration=AWD2", "motor=C", "battery_capacity=30..50:10kWh", "drive_ratio=3..5:1"])
-    job = engine.Job.create(SWEEP, "corrected", {}, None)
+    job = evaluation.Job.create(SWEEP, "corrected", {}, None)
     run_sweep(m, job, axes, tmp_path / "box.csv", workers=1)
     table = read_results(tmp_path / "box.csv")
     feasible = table[table["feasible"]]

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import bevgraph
-from bevgraph.errors import InputError, UnitError, UnknownNodeError
-from bevgraph.explore import engine, grid, sweep
+from bevgraph.engine.errors import InputError, UnitError, UnknownNodeError
+from bevgraph.explore import evaluation, grid, sweep
 
 SWEEP = "models/aue881_sweep.toml"
 
@@ -105,7 +105,7 @@ def test_corrected_sweep_has_no_shared_expensive_node(corrected):
 
 
 def test_sweep_cache_keeps_large_results_off_disk(tmp_path):
-    cache = engine.SweepCache(tmp_path, memory_entries=2, disk_limit=1000)
+    cache = evaluation.SweepCache(tmp_path, memory_entries=2, disk_limit=1000)
     cache.put("a" * 64, {"trace": np.zeros(1000)})  # 8000 bytes of array data: memory only
     cache.put("b" * 64, np.zeros(10))
     assert not list(tmp_path.glob("aa/*.pkl")) and list(tmp_path.glob("bb/*.pkl"))
@@ -113,4 +113,4 @@ def test_sweep_cache_keeps_large_results_off_disk(tmp_path):
     cache.put("c" * 64, 1.0)
     cache.put("d" * 64, 2.0)  # the memory LRU holds 2 entries: "a" is gone for good
     assert cache.get("a" * 64) == (False, None)
-    assert engine.SweepCache(tmp_path).get("b" * 64)[0]  # another process finds the small one
+    assert evaluation.SweepCache(tmp_path).get("b" * 64)[0]  # another process finds the small one

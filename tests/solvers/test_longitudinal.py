@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from bevgraph.data import builtin_cycle, builtin_motor
+from bevgraph.vehicle.tables import builtin_cycle, builtin_motor
 from bevgraph.solvers import longitudinal as lon
 from bevgraph.solvers.longitudinal import (
     SimulationError, Vehicle, accel_run, continuous_torque_check, cutoff_speed, legacy_max_run,

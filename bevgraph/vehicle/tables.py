@@ -1,4 +1,4 @@
-"""Motor maps and drive cycles: the tables the simulators read.
+"""Motor maps and drive cycles: the files they are read from, and their graph nodes.
 
 bevgraph's own text format (written by ``scripts/convert_reference.py``) is line-based:
 ``# key: value`` header lines, then sections ``[name] unit unit ...`` followed by rows of
@@ -6,117 +6,22 @@ numbers. A user's ``.mat`` file with the legacy study's variable names loads too
 """
 from __future__ import annotations
 
-import hashlib
-from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-DATA_DIR = Path(__file__).resolve().parent / "_data"
+from ..engine.errors import BevgraphError, InputError
+from ..engine.node import node
+from ..solvers.tables import DriveCycle, MotorMap, TableError
+
+DATA_DIR = Path(__file__).resolve().parents[1] / "_data"
 if not DATA_DIR.is_dir():  # editable install / source checkout
-    DATA_DIR = Path(__file__).resolve().parents[1] / "data"
+    DATA_DIR = Path(__file__).resolve().parents[2] / "data"
 
 
-class DataError(ValueError):
-    """A motor map or drive cycle file that cannot be read."""
-
-
-@dataclass(frozen=True, eq=False)
-class MotorMap:
-    """Peak-torque curve and efficiency map of one motor + inverter.
-
-    peak_speed [rad/s], peak_torque [N*m]: the peak-torque curve (end values held, zero above
-    the last speed). map_torque [N*m] (rows) x map_speed [rad/s] (columns): efficiency [-].
-    ``specs`` holds the catalogue data of the file's header in SI units (``motor_mass`` [kg],
-    ``inverter_mass`` [kg], ``pair_cost`` [USD], ``motor_diameter`` [m], ``inverter_height``
-    [m], ``legacy_gearbox`` ('high' or 'low': the legacy study's fixed gearbox class).
-    """
-
-    name: str
-    peak_speed: np.ndarray
-    peak_torque: np.ndarray
-    map_speed: np.ndarray
-    map_torque: np.ndarray
-    efficiency: np.ndarray
-    specs: dict = field(default_factory=dict)
-
-    def __post_init__(self):
-        for field in ("peak_speed", "peak_torque", "map_speed", "map_torque", "efficiency"):
-            arr = np.ascontiguousarray(getattr(self, field), dtype=float)
-            arr.setflags(write=False)
-            object.__setattr__(self, field, arr)
-        if self.efficiency.shape != (self.map_torque.size, self.map_speed.size):
-            raise DataError(f"motor {self.name}: efficiency map is {self.efficiency.shape}, "
-                            f"expected {(self.map_torque.size, self.map_speed.size)} (torque x speed)")
-        if self.peak_speed.size != self.peak_torque.size or self.peak_speed.size < 2:
-            raise DataError(f"motor {self.name}: peak-torque curve needs matching speed and torque columns")
-        for label, axis in (("peak speed", self.peak_speed), ("map speed", self.map_speed),
-                            ("map torque", self.map_torque)):
-            if not np.all(np.diff(axis) > 0):
-                raise DataError(f"motor {self.name}: {label} breakpoints must increase strictly")
-        if not (np.all(np.isfinite(self.efficiency)) and np.all(np.isfinite(self.peak_torque))):
-            raise DataError(f"motor {self.name}: non-finite values in the map")
-
-    @property
-    def max_speed(self) -> float:
-        """Cut-off speed [rad/s]: no torque above it."""
-        return float(self.peak_speed[-1])
-
-    @property
-    def max_torque(self) -> float:
-        """Largest peak torque [N*m]."""
-        return float(self.peak_torque.max())
-
-    def fingerprint(self) -> str:
-        h = hashlib.sha256(self.name.encode())
-        h.update(repr(sorted(self.specs.items())).encode())
-        for arr in (self.peak_speed, self.peak_torque, self.map_speed, self.map_torque, self.efficiency):
-            h.update(arr.tobytes())
-        return h.hexdigest()
-
-    def __repr__(self) -> str:
-        return f"MotorMap({self.name!r}, peak {self.max_torque:g} N*m, cut-off {self.max_speed:g} rad/s)"
-
-
-@dataclass(frozen=True, eq=False)
-class DriveCycle:
-    """A speed trace: time [s] and speed [m/s], linearly interpolated, repeated by the range run."""
-
-    name: str
-    time: np.ndarray
-    speed: np.ndarray
-
-    def __post_init__(self):
-        for field in ("time", "speed"):
-            arr = np.ascontiguousarray(getattr(self, field), dtype=float)
-            arr.setflags(write=False)
-            object.__setattr__(self, field, arr)
-        if self.time.size != self.speed.size or self.time.size < 2:
-            raise DataError(f"cycle {self.name}: time and speed need the same length (>= 2)")
-        if not np.all(np.diff(self.time) > 0):
-            raise DataError(f"cycle {self.name}: time must increase strictly")
-        if not (np.all(np.isfinite(self.speed)) and np.all(self.speed >= 0)):
-            raise DataError(f"cycle {self.name}: speeds must be finite and >= 0")
-
-    @property
-    def period(self) -> float:
-        """Repeat period [s]: the last time stamp (the legacy cycle runs t = 1 ... 600 s)."""
-        return float(self.time[-1])
-
-    @property
-    def distance(self) -> float:
-        """Length of one lap [m] (trapezoidal)."""
-        return float(np.trapezoid(self.speed, self.time))
-
-    def fingerprint(self) -> str:
-        h = hashlib.sha256(self.name.encode())
-        h.update(self.time.tobytes())
-        h.update(self.speed.tobytes())
-        return h.hexdigest()
-
-    def __repr__(self) -> str:
-        return f"DriveCycle({self.name!r}, {self.period:g} s, {self.distance / 1000:.4g} km)"
+class DataError(BevgraphError, ValueError):
+    """A motor map or drive cycle file that cannot be read or is not physical."""
 
 
 # ---------------------------------------------------------------- text format
@@ -199,9 +104,21 @@ def _expect_units(path: Path, sections, name: str, units: list[str]) -> np.ndarr
     return values
 
 
+def _named(path: Path, build):
+    """``build()``, with a table error named by its file."""
+    try:
+        return build()
+    except TableError as exc:
+        raise DataError(f"{path}: {exc}") from None
+
+
 def read_motor(path: str | Path, name: str | None = None) -> MotorMap:
     """Load a motor map from bevgraph's text format or a legacy-layout ``.mat`` file."""
     path = Path(path)
+    return _named(path, lambda: _read_motor(path, name))
+
+
+def _read_motor(path: Path, name: str | None) -> MotorMap:
     if path.suffix.lower() == ".mat":
         return read_mat_motor(path, name=name or path.stem)
     header, sec = _read_sections(path)
@@ -244,6 +161,10 @@ def _specs(header: dict[str, str]) -> dict:
 def read_cycle(path: str | Path, name: str | None = None) -> DriveCycle:
     """Load a drive cycle from bevgraph's text format or a legacy-layout ``.mat`` file."""
     path = Path(path)
+    return _named(path, lambda: _read_cycle(path, name))
+
+
+def _read_cycle(path: Path, name: str | None) -> DriveCycle:
     if path.suffix.lower() == ".mat":
         return read_mat_cycle(path, name=name or path.stem)
     header, sec = _read_sections(path)
@@ -305,3 +226,50 @@ def builtin_cycle(name: str) -> DriveCycle:
 @lru_cache(maxsize=None)
 def builtin_names(kind: str) -> tuple[str, ...]:
     return tuple(sorted(p.stem for p in (DATA_DIR / kind).glob("*.txt")))
+
+
+# ---------------------------------------------------------------- graph nodes
+
+@node(None, eq="built-in map A/B/C or a user's file")
+def motor_map(motor):
+    """Peak-torque curve, efficiency map and catalogue data of the motor + inverter."""
+    return load_table(read_motor, motor) if Path(motor).is_absolute() else builtin_motor(motor)
+
+
+@node(None, eq="built-in cycle or a user's file")
+def cycle(drive_cycle) -> DriveCycle:
+    """The drive cycle of the range run (speed trace, repeated)."""
+    return load_table(read_cycle, drive_cycle) if Path(drive_cycle).is_absolute() else builtin_cycle(drive_cycle)
+
+
+def catalogue_value(motor_map: MotorMap, key: str):
+    """One catalogue value of the motor file's header (InputError naming the motor if absent)."""
+    try:
+        return motor_map.specs[key]
+    except KeyError:
+        raise InputError(f"motor {motor_map.name} has no {key!r} in its file header; "
+                         f"add it there or pin the node with --set") from None
+
+
+def catalogue_node(key: str, unit: str, description: str, name: str | None = None):
+    """A node (``name``, default ``key``) reading one catalogue value from the motor file's header."""
+
+    def read(motor_map):
+        return catalogue_value(motor_map, key)
+
+    read.__name__ = read.__qualname__ = name or key
+    read.__doc__ = description
+    return node(unit, eq=f"catalogue: {key} (motor file header)")(read)
+
+
+motor_mass = catalogue_node("motor_mass", "kg", "Mass of one motor.")
+inverter_mass = catalogue_node("inverter_mass", "kg", "Mass of one inverter.")
+motor_diameter = catalogue_node("motor_diameter", "m", "Motor cylinder diameter.")
+inverter_height = catalogue_node("inverter_height", "m", "Inverter box height (length x height x width).")
+motor_pair_cost = catalogue_node("pair_cost", "USD", "Cost of one motor + inverter pair.", "motor_pair_cost")
+
+
+@node("N*m", eq="max of the peak-torque curve")
+def motor_peak_torque(motor_map):
+    """Peak torque of one motor."""
+    return motor_map.max_torque

@@ -4,24 +4,76 @@ A computed node is a function whose parameter names are its dependencies. ``@nod
 the metadata and returns the function unchanged, so every physics function stays callable
 with plain floats in its tests::
 
-    @node("kg", inputs={"rail_area": "m**2", "vehicle_length": "m"},
-          eq="m_fr = 6·A·L·ρ")
-    def frame_mass(rail_area, vehicle_length, steel_density): ...
+    @node("kg", inputs={"area": "m**2", "length": "m", "density": "kg/m**3"}, eq="m = A·L·ρ")
+    def beam_mass(area, length, density): ...
 
 ``inputs`` names the unit the function wants for each dependency; the engine converts once
 at the edge. A dependency without a declared unit must be dimensionless or unit-less data.
 Design variables and parameters are ``Input`` nodes with a unit, default, bounds or choices.
+
+A requirement is declared on its signed margin (OpenMDAO's declared bounds)::
+
+    @node("MPa", inputs=..., eq="σ_lim − σ",
+          requirement=requires("stress_ok", "> 0", "Stress below the limit."))
+    def stress_margin(stress_limit, stress): ...
+
+``collect`` then derives the pass/fail node ``stress_ok`` (``margin > 0``) and records
+the pairing, so nothing downstream pairs nodes by their names.
+
+Every node has one role of the design problem's vocabulary (``ROLES``): inputs tagged
+``design`` are design variables and the other inputs parameters; derived checks are
+requirements and their margins margins; computed nodes are intermediate unless declared
+``objective`` or ``performance`` (a measure users read).
 """
 from __future__ import annotations
 
 import inspect
 import math
+import operator
 from dataclasses import dataclass, field
 from types import ModuleType
 from typing import Any, Callable, Iterable
 
 from .errors import InputError, UnitError
 from .units import fmt_unit, parse_quantity, parse_unit
+
+# the design problem's vocabulary, in the order its Task 1 table lists them
+ROLES = ("objective", "performance", "requirement", "margin", "design", "intermediate", "parameter")
+DECLARED_ROLES = ("objective", "performance", "intermediate")
+COMPARISONS = {">=": operator.ge, ">": operator.gt, "<=": operator.le, "<": operator.lt}
+
+
+@dataclass(frozen=True)
+class Requirement:
+    """A margin's requirement: the check node ``check`` passes when ``margin <op> bound``.
+
+    The comparison is a reviewed choice: ``>`` where the limit itself fails (stress < 215
+    MPa), ``>=`` where it passes (CG within 45-55 %). A NaN margin fails every comparison.
+    """
+
+    check: str
+    op: str
+    description: str
+    bound: float = 0.0
+
+    def holds(self, margin: float) -> bool:
+        return bool(COMPARISONS[self.op](margin, self.bound))
+
+    @property
+    def equation(self) -> str:
+        return f"{self.op} {self.bound:g}"
+
+
+def requires(check: str, comparison: str, description: str) -> Requirement:
+    """``requires("stress_ok", "> 0", "Stress below the limit.")``: the requirement of a margin node."""
+    op, _, bound = comparison.strip().partition(" ")
+    if op not in COMPARISONS:
+        raise TypeError(f"requirement {check}: comparison {comparison!r} must start with one of {', '.join(COMPARISONS)}")
+    try:
+        value = float(bound or 0.0)
+    except ValueError:
+        raise TypeError(f"requirement {check}: bound {bound!r} is not a number") from None
+    return Requirement(check, op, description, value)
 
 
 @dataclass(eq=False)
@@ -41,6 +93,9 @@ class Node:
     version: str = "1"
     tags: tuple[str, ...] = ()
     group: str = ""                       # the subsystem (module) that defines it
+    declared_role: str = ""               # objective / performance / intermediate, where declared
+    requirement: Requirement | None = None   # on a margin: the check derived from it
+    margin: str | None = None             # on a derived check: the margin it tests
     # inputs only
     default: Any = None
     choices: tuple[str, ...] | None = None
@@ -58,8 +113,21 @@ class Node:
         return "expensive" if self.expensive else "computed"
 
     @property
+    def role(self) -> str:
+        """This node's place in the design problem's vocabulary (see ``ROLES``)."""
+        if self.declared_role:
+            return self.declared_role
+        if self.is_input:
+            return "design" if "design" in self.tags else "parameter"
+        if self.margin is not None:
+            return "requirement"
+        if self.requirement is not None:
+            return "margin"
+        return "intermediate"
+
+    @property
     def variant(self) -> str:
-        """Which implementation this is, e.g. ``rail_max_moment_faithful [legacy]``."""
+        """Which implementation this is, e.g. ``max_moment_sampled [legacy]``."""
         if self.func is None:
             return "input"
         label = self.func.__name__
@@ -99,8 +167,11 @@ class Node:
 def node(unit: str | None = None, *, name: str | None = None, inputs: dict[str, str] | None = None,
          eq: str = "", desc: str | None = None, profile: str | None = None,
          aliases: Iterable[str] = (), expensive: bool = False, version: str = "1",
-         tags: Iterable[str] = ()) -> Callable[[Callable], Callable]:
+         tags: Iterable[str] = (), role: str = "", requirement: Requirement | None = None,
+         ) -> Callable[[Callable], Callable]:
     """Mark a function as a graph node; see the module docstring."""
+    if role and role not in DECLARED_ROLES:
+        raise TypeError(f"role {role!r}: declare one of {', '.join(DECLARED_ROLES)} (the others are derived)")
 
     def wrap(fn: Callable) -> Callable:
         deps = tuple(inspect.signature(fn).parameters)
@@ -115,7 +186,8 @@ def node(unit: str | None = None, *, name: str | None = None, inputs: dict[str, 
         fn.bevgraph_node = Node(
             name=name or fn.__name__, unit=unit, description=desc or doc.split("\n\n")[0].replace("\n", " "),
             equation=eq, func=fn, deps=deps, input_units=declared, profile=profile,
-            aliases=tuple(aliases), expensive=expensive, version=version, tags=tuple(tags))
+            aliases=tuple(aliases), expensive=expensive, version=version, tags=tuple(tags),
+            declared_role=role, requirement=requirement)
         return fn
 
     return wrap
@@ -133,8 +205,24 @@ def Input(name: str, unit: str | None, default: Any = None, desc: str = "", *,
     return n
 
 
+def check_node(margin: Node) -> Node:
+    """The pass/fail node derived from a margin's declared requirement."""
+    req = margin.requirement
+
+    def check(value):
+        return req.holds(value)
+
+    check.__name__ = check.__qualname__ = req.check
+    unit = margin.unit
+    return Node(name=req.check, unit=None, description=req.description,
+                equation=f"{margin.name} {req.equation}", func=check, deps=(margin.name,),
+                input_units={margin.name: unit} if unit is not None else {}, profile=margin.profile,
+                group=margin.group, margin=margin.name)
+
+
 def collect(*modules: ModuleType) -> list[Node]:
-    """Every node a module defines: decorated functions and its ``INPUTS`` list."""
+    """Every node a module defines: decorated functions, its ``INPUTS`` list and the checks
+    derived from declared requirements."""
     found: list[Node] = []
     for mod in modules:
         group = mod.__name__.rsplit(".", 1)[-1]
@@ -146,4 +234,5 @@ def collect(*modules: ModuleType) -> list[Node]:
         for n in mine:
             n.group = group
         found.extend(mine)
+        found.extend(check_node(n) for n in mine if n.requirement is not None)
     return found

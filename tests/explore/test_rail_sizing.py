@@ -79,9 +79,21 @@ def test_vectorised_elastic_curve_matches_the_solver():
     parts = beam.moment_parts(loads, supports, 3.944, "exact")
     w = -rng.uniform(50, 2000, 40)
     ei = rng.uniform(5e4, 5e6, 40)
-    got = rs.max_deflection(parts, supports, w, ei)
-    want = [beam.elastic_deflection(loads, supports, 3.944, wi, e).max_deflection for wi, e in zip(w, ei)]
-    np.testing.assert_allclose(got, want, rtol=1e-11)
+    got = parts.deflection(w, ei)[0]
+    # independent reference: the exact moment diagram integrated twice numerically (fine grid)
+    from scipy.integrate import cumulative_trapezoid
+
+    want = []
+    for wi, e in zip(w[:5], ei[:5]):
+        d = beam.solve_beam(loads, supports, 3.944, wi, "exact", n_points=40_000)
+        y = cumulative_trapezoid(cumulative_trapezoid(d.moment / e, d.x, initial=0), d.x, initial=0)
+        i1, i2 = np.searchsorted(d.x, supports)
+        y -= y[i1] + (y[i2] - y[i1]) * (d.x - d.x[i1]) / (d.x[i2] - d.x[i1])
+        want.append(np.abs(y).max())
+    np.testing.assert_allclose(got[:5], want, rtol=1e-5)
+    # many at once equal one at a time (broadcasting, not rounding, is what this checks)
+    single = [beam.elastic_deflection(loads, supports, 3.944, wi, e).max_deflection for wi, e in zip(w, ei)]
+    np.testing.assert_allclose(got, single, rtol=1e-12)
 
 
 @pytest.mark.parametrize("profile", ["legacy", "corrected"])

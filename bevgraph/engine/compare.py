@@ -10,15 +10,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import networkx as nx
 
 from .cache import ResultCache
 from .errors import BevgraphError
 from .graph import Graph
-from .model import build_graph, load
-from .node import Node
+from .model import ModelPackage, build_graph, load
 from .units import conversion_factor
 
 
@@ -50,13 +49,11 @@ def correction_groups(base: Graph, other: Graph) -> list[list[str]]:
     return sorted(groups, key=lambda g: min(order.get(n, 0) for n in g))
 
 
-def compare(path: str | Path | None, outputs: list[str], base: str = "legacy", other: str = "corrected", *,
-            nodes: Callable[[], list[Node]] | None = None, values: dict[str, Any] | None = None) -> Comparison:
+def compare(path: str | Path | None, outputs: list[str], base: str, other: str, *,
+            package: ModelPackage, values: dict[str, Any] | None = None) -> Comparison:
     """The base and other profile's ``outputs`` and what each correction group moves alone."""
-    if nodes is None:
-        from .vehicle import all_nodes as nodes
     cache = ResultCache(None)  # shared by the rows: the runs a group does not touch are reused
-    ref = load(path, base, nodes=nodes, cache=cache, set=values)
+    ref = load(path, base, package=package, cache=cache, set=values)
     targets = [ref.graph.resolve(o) for o in outputs]
     result = Comparison(base, other, targets, {o: ref.unit(o) for o in targets})
 
@@ -73,10 +70,10 @@ def compare(path: str | Path | None, outputs: list[str], base: str = "legacy", o
         result.rows.append((label, out))
 
     row(base, ref)
-    for group in correction_groups(build_graph(nodes, base), build_graph(nodes, other)):
-        mixed = load(path, base, nodes=nodes, cache=cache, set=values, switched={n: other for n in group})
+    for group in correction_groups(build_graph(package.nodes, base), build_graph(package.nodes, other)):
+        mixed = load(path, base, package=package, cache=cache, set=values, switched={n: other for n in group})
         label = group[0] if len(group) == 1 else f"{group[0]} (+{len(group) - 1})"
         result.groups[label] = group
         row(label, mixed)
-    row(other, load(path, other, nodes=nodes, cache=cache, set=values))
+    row(other, load(path, other, package=package, cache=cache, set=values))
     return result

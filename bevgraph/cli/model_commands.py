@@ -1,87 +1,28 @@
-"""The ``bevgraph`` command: eval, explain, order, nodes, graph, check.
-
-Every error is one line on stderr and a non-zero exit (2 for bad input, 1 for a failed
-computation); set ``BEVGRAPH_DEBUG=1`` to see a traceback.
-"""
+"""The model commands: eval, explain, order, nodes, graph, check, diff."""
 from __future__ import annotations
 
-import os
-import sys
-from pathlib import Path
+import json
 
 import click
 
-from . import report
-from .cache import ResultCache, default_cache_dir
-from .errors import BevgraphError, InputError, NodeEvaluationError
-from .explore.commands import register as register_exploration
-from .model import Model, load
+from ..api import compare
+from ..engine import report
+from ..engine.node import ROLES
+from .options import model_options, no_cache_option, open_model, parse_sets
 
 FORMATS = click.Choice(["table", "json", "csv"])
 
 
-def parse_sets(pairs: tuple[str, ...]) -> dict[str, str]:
-    out = {}
-    for pair in pairs:
-        name, sep, value = pair.partition("=")
-        if not sep or not name.strip() or not value.strip():
-            raise InputError(f"--set needs NAME=VALUE, got {pair!r}")
-        out[name.strip()] = value.strip()
-    return out
+def register(cli: click.Group) -> None:
+    """Add the model commands to ``cli``."""
+    for command in (eval_cmd, explain, order, nodes, graph, check, diff):
+        cli.add_command(command)
 
 
-def open_model(model: str | None, profile: str | None, sets: tuple[str, ...], no_cache: bool) -> Model:
-    cache = ResultCache(None) if no_cache else ResultCache(default_cache_dir())
-    return load(model, profile, cache=cache, set=parse_sets(sets))
-
-
-def model_options(fn):
-    fn = click.option("--no-cache", is_flag=True, help="Bypass the disk cache of expensive results.")(fn)
-    fn = click.option("--set", "sets", multiple=True, metavar="NAME=VALUE", help="Set an input (repeatable), e.g. battery_capacity=40kWh.")(fn)
-    fn = click.option("--profile", help="legacy or corrected (default: the model file's, else corrected).")(fn)
-    fn = click.option("--model", type=click.Path(dir_okay=False), help="Model file (default: the final design, corrected).")(fn)
-    return fn
-
-
-class UserError(click.ClickException):
-    """A BevgraphError on its way out: one line on stderr, exit 2 (bad input) or 1 (failed run)."""
-
-    def __init__(self, message: str, exit_code: int = 2):
-        super().__init__(message)
-        self.exit_code = exit_code
-
-    def show(self, file=None) -> None:
-        click.echo(f"bevgraph: error: {self.format_message()}", err=True)
-
-
-class Cli(click.Group):
-    """The command group; turns every error of a command into a UserError (no traceback)."""
-
-    def invoke(self, ctx: click.Context):
-        try:
-            return super().invoke(ctx)
-        except (click.ClickException, click.exceptions.Exit, click.Abort, KeyboardInterrupt, BrokenPipeError):
-            raise
-        except BevgraphError as exc:
-            if os.environ.get("BEVGRAPH_DEBUG"):
-                raise
-            raise UserError(str(exc), 1 if isinstance(exc, NodeEvaluationError) else 2) from None
-        except Exception as exc:  # a bug: still one line, with a hint how to see more
-            if os.environ.get("BEVGRAPH_DEBUG"):
-                raise
-            raise UserError(f"internal error: {type(exc).__name__}: {exc} (BEVGRAPH_DEBUG=1 shows the traceback)",
-                            1) from None
-
-
-@click.group(cls=Cli, context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(package_name="bevgraph")
-def cli():
-    """bevgraph: battery-electric-vehicle concept design as an equation graph with units."""
-
-
-@cli.command("eval")
+@click.command("eval")
 @click.argument("nodes", nargs=-1)
 @model_options
+@no_cache_option
 @click.option("--format", "fmt", type=FORMATS, default="table", show_default=True)
 def eval_cmd(nodes, model, profile, sets, no_cache, fmt):
     """Evaluate NODES (default: the headline outputs and every requirement check)."""
@@ -94,8 +35,9 @@ def eval_cmd(nodes, model, profile, sets, no_cache, fmt):
         click.echo(report.values_csv(rows))
     else:
         click.echo(f"{m.name} [{m.profile}]")
-        click.echo(report.values_table(rows, {n: m.node(n).description for n in names}))
-        checks = [n for n, v, _ in rows if "check" in m.node(n).tags]
+        margins = {n: m.graph.margin_of(n) for n in names if m.graph.is_check(n)}
+        click.echo(report.values_table(rows, {n: m.node(n).description for n in names}, margins))
+        checks = list(margins)
         failed = [n for n in checks if not m.value(n)]
         if checks:
             verdict = f"FAILS {len(failed)} of {len(checks)} requirement checks: {', '.join(failed)}" if failed \
@@ -105,9 +47,10 @@ def eval_cmd(nodes, model, profile, sets, no_cache, fmt):
                 click.echo(f"not checked under {m.profile}: {'; '.join(m.not_checked())}")
 
 
-@cli.command()
+@click.command()
 @click.argument("node")
 @model_options
+@no_cache_option
 @click.option("--depth", type=click.IntRange(min=0), help="Show at most this many levels.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
 def explain(node, model, profile, sets, no_cache, depth, fmt):
@@ -117,10 +60,9 @@ def explain(node, model, profile, sets, no_cache, depth, fmt):
     click.echo(report.explain_json(tree) if fmt == "json" else report.explain_text(tree))
 
 
-@cli.command()
+@click.command()
 @click.argument("nodes", nargs=-1)
-@click.option("--model", type=click.Path(dir_okay=False))
-@click.option("--profile")
+@model_options(sets=False)
 @click.option("--inputs", "with_inputs", is_flag=True, help="List the inputs too.")
 @click.option("--generations", is_flag=True, help="Topological generations (each node as early as possible) instead.")
 def order(nodes, model, profile, with_inputs, generations):
@@ -129,7 +71,7 @@ def order(nodes, model, profile, with_inputs, generations):
     Each stage needs only earlier stages. By default a stage is one subsystem's models
     (mass, frame rail, CG, cost ...) in the order they must run.
     """
-    m = load(model, profile, cache=False)
+    m = open_model(model, profile)
     targets = nodes or None
     stages = [("", s) for s in m.graph.generations(targets)] if generations else m.order(targets)
     number = 0
@@ -142,36 +84,55 @@ def order(nodes, model, profile, with_inputs, generations):
         click.echo(f"stage {number}{label}: {', '.join(shown)}")
 
 
-@cli.command()
-@click.option("--model", type=click.Path(dir_okay=False))
-@click.option("--profile")
-@click.option("--format", "fmt", type=click.Choice(["table", "markdown"]), default="table", show_default=True)
-def nodes(model, profile, fmt):
-    """Every node with its unit, kind, variant and description."""
-    m = load(model, profile, cache=False)
-    rows = []
-    for n in m.nodes():
-        name = n.name
-        alias = f" ({', '.join(n.aliases)})" if n.aliases else ""
-        rows.append((name + alias, report.fmt_unit(n.unit), n.kind, n.variant, n.description))
-    if fmt == "markdown":
-        click.echo("| node | unit | kind | variant | description |\n|---|---|---|---|---|")
-        for r in rows:
-            click.echo("| " + " | ".join(c.replace("|", "\\|") for c in r) + " |")
+ROLE_TITLES = {"objective": "Objective", "performance": "Performance measures", "requirement": "Requirements (checks)",
+               "margin": "Requirement margins", "design": "Design variables", "intermediate": "Intermediate variables",
+               "parameter": "Parameters"}
+
+
+@click.command()
+@model_options(sets=False)
+@click.option("--role", type=click.Choice(list(ROLES)), help="Only the nodes of this role.")
+@click.option("--format", "fmt", type=click.Choice(["table", "markdown", "json"]), default="table", show_default=True,
+              help="markdown: grouped by role in the design problem's order (its Task 1 table).")
+def nodes(model, profile, role, fmt):
+    """Every node with its role, unit, kind, variant and description."""
+    m = open_model(model, profile)
+    found = m.nodes(role)
+    if fmt == "json":
+        click.echo(json.dumps([{"name": n.name, "aliases": list(n.aliases), "role": n.role, "unit": n.unit,
+                                "kind": n.kind, "variant": n.variant, "subsystem": n.group,
+                                "description": n.description, "equation": n.equation,
+                                **({"margin": n.margin} if n.margin else {}),
+                                **({"check": n.requirement.check} if n.requirement else {})} for n in found],
+                              indent=2))
         return
-    widths = [max(len(r[i]) for r in rows) for i in range(4)]
-    for r in rows:
+    rows = {n.name: (n.name + (f" ({', '.join(n.aliases)})" if n.aliases else ""), report.fmt_unit(n.unit), n.kind,
+                     n.variant, n.description, n.equation) for n in found}
+    if fmt == "markdown":
+        for r in ROLES:
+            members = [n.name for n in found if n.role == r]
+            if not members:
+                continue
+            click.echo(f"\n## {ROLE_TITLES[r]}\n\n| node | unit | how it is computed | description |\n|---|---|---|---|")
+            for name in members:
+                label, unit, kind, variant, desc, eq = rows[name]
+                how = eq or ("input" if kind in ("input", "choice") else variant)
+                click.echo("| " + " | ".join(c.replace("|", "\\|") for c in (label, unit, how, desc)) + " |")
+        return
+    table = [(label, found_role, unit, kind, desc) for (label, unit, kind, _, desc, _), found_role
+             in zip(rows.values(), (n.role for n in found))]
+    widths = [max(len(r[i]) for r in table) for i in range(4)] if table else [0] * 4
+    for r in table:
         click.echo("  ".join(c.ljust(w) for c, w in zip(r[:4], widths)) + "  " + r[4])
 
 
-@cli.command()
+@click.command()
 @click.argument("node", required=False)
-@click.option("--model", type=click.Path(dir_okay=False))
-@click.option("--profile")
+@model_options(sets=False)
 @click.option("--format", "fmt", type=click.Choice(["dot", "mermaid"]), default="dot", show_default=True)
 def graph(node, model, profile, fmt):
     """The graph (or NODE's ancestry) as Graphviz dot or Mermaid."""
-    m = load(model, profile, cache=False)
+    m = open_model(model, profile)
     if node:
         target = m.graph.resolve(node)
         names = set(m.graph.ancestors(target)) | {target}
@@ -180,40 +141,34 @@ def graph(node, model, profile, fmt):
     click.echo((report.graph_dot if fmt == "dot" else report.graph_mermaid)(m.graph, names))
 
 
-@cli.command()
-@click.option("--model", type=click.Path(dir_okay=False))
-@click.option("--profile")
-@click.option("--set", "sets", multiple=True, metavar="NAME=VALUE")
+@click.command()
+@model_options
 def check(model, profile, sets):
     """Validate the graph and the model file without running anything expensive."""
-    m = load(model, profile, cache=False, set=parse_sets(sets))
+    m = open_model(model, profile, sets)
     cheap, expensive = m.check()
     click.echo(f"ok: {m.name} [{m.profile}]: {len(m.graph.nodes)} nodes valid, {cheap} cheap nodes evaluated, "
                f"{expensive} expensive nodes not run")
 
 
-@cli.command()
+@click.command()
 @click.argument("outputs", nargs=-1)
 @click.option("--model", type=click.Path(dir_okay=False), help="Model file (default: the final design).")
 @click.option("--base", default="legacy", show_default=True, help="Profile to start from.")
 @click.option("--other", default="corrected", show_default=True, help="Profile whose variants are switched in.")
-@click.option("--set", "sets", multiple=True, metavar="NAME=VALUE")
+@click.option("--set", "sets", multiple=True, metavar="NAME=VALUE", help="Set an input in every row (repeatable).")
 @click.option("--all", "show_all", is_flag=True, help="Also list corrections that move none of the outputs.")
 @click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table", show_default=True)
 def diff(outputs, model, base, other, sets, show_all, fmt):
     """What each correction moves: OUTPUTS (default: the model file's `diff_outputs`, else its
     outputs) under BASE, then with one correction (node variant, or a group that shares data)
     switched to OTHER at a time, then under OTHER."""
-    from .compare import compare
-
     if not outputs:
-        spec = load(model, base, cache=False).spec
+        spec = open_model(model, base).spec
         outputs = spec.diff_outputs or spec.outputs
     c = compare(model, list(outputs), base, other, values=parse_sets(sets))
     base_values = c.rows[0][1]
     if fmt == "json":
-        import json
-
         click.echo(json.dumps({"base": c.base, "other": c.other, "units": c.units, "errors": c.errors,
                                "rows": [{"correction": label, "nodes": c.groups.get(label, []),
                                          "values": {o: report.plain(v)[0] for o, v in vals.items()}}
@@ -253,27 +208,3 @@ def diff(outputs, model, base, other, sets, show_all, fmt):
         click.echo("  ".join(cell.rjust(w) if k else cell.ljust(w) for k, (cell, w) in enumerate(zip(r, widths))))
 
 
-register_exploration(cli)
-
-
-def main(argv: list[str] | None = None) -> None:
-    """Console entry point: one-line errors (usage errors too), never a traceback."""
-    try:
-        cli.main(args=argv, prog_name="bevgraph", standalone_mode=False)
-    except click.exceptions.Exit as exc:
-        sys.exit(exc.exit_code)
-    except click.exceptions.Abort:
-        click.echo("bevgraph: aborted", err=True)
-        sys.exit(130)
-    except UserError as exc:
-        exc.show()
-        sys.exit(exc.exit_code)
-    except click.ClickException as exc:
-        click.echo(f"bevgraph: error: {exc.format_message()}", err=True)
-        sys.exit(exc.exit_code)
-    except KeyboardInterrupt:
-        click.echo("bevgraph: interrupted", err=True)
-        sys.exit(130)
-    except BrokenPipeError:  # the reader (e.g. `| head`) has gone: stop quietly
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        sys.exit(0)

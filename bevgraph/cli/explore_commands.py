@@ -1,4 +1,7 @@
-"""CLI commands of the exploration drivers (registered on the main ``bevgraph`` group)."""
+"""The exploration commands: sweep, summary, size-rail, optimize, plot.
+
+The drivers import lazily, so ``bevgraph eval`` does not pay for pandas or Dask.
+"""
 from __future__ import annotations
 
 import contextlib
@@ -8,22 +11,19 @@ from pathlib import Path
 
 import click
 
+from ..engine.cache import default_cache_dir
+from ..engine.report import fmt_value
+from ..engine.units import fmt_unit
+from .options import model_options, no_cache_option, open_model, parse_sets
 
-def _sets(pairs: tuple[str, ...]) -> dict[str, str]:
-    from ..cli import parse_sets  # lazily: bevgraph.cli imports this module
-
-    return parse_sets(pairs)
+_sets = parse_sets
 
 
 def _model(model: str | None, profile: str | None, sets: tuple[str, ...]):
-    from ..model import load
-
-    return load(model, profile, cache=False, set=_sets(sets))
+    return open_model(model, profile, sets)
 
 
 def _cache_dir(no_cache: bool):
-    from ..cache import default_cache_dir
-
     return None if no_cache else default_cache_dir()
 
 
@@ -44,16 +44,8 @@ def _terminate_as_interrupt():
         signal.signal(signal.SIGTERM, previous)
 
 
-def model_options(fn):
-    fn = click.option("--set", "sets", multiple=True, metavar="NAME=VALUE",
-                      help="Set an input for every design (repeatable).")(fn)
-    fn = click.option("--profile", help="legacy or corrected (default: the model file's, else corrected).")(fn)
-    fn = click.option("--model", type=click.Path(dir_okay=False), help="Model file (default: the final design).")(fn)
-    return fn
-
-
 def parallel_options(fn):
-    fn = click.option("--no-cache", is_flag=True, help="Do not read or write the disk cache.")(fn)
+    fn = no_cache_option(fn)
     fn = click.option("--scheduler", metavar="ADDRESS", help="Run on this Dask distributed scheduler (e.g. tcp://127.0.0.1:8786).")(fn)
     fn = click.option("--workers", type=click.IntRange(min=1), help="Local worker processes [default: CPU count].")(fn)
     return fn
@@ -63,7 +55,7 @@ def register(group: click.Group) -> None:
     """Add the exploration commands to ``group``."""
 
     @group.command()
-    @model_options
+    @model_options(set_help="Set an input for every design (repeatable).")
     @click.option("--grid", "grids", multiple=True, metavar="NAME=VALUES",
                   help="Sweep an input: a list RWD1,RWD2 or a range 30..120:10kWh (repeatable; replaces the "
                        "model file's [sweep] entry of the same name).")
@@ -77,17 +69,18 @@ def register(group: click.Group) -> None:
     @parallel_options
     def sweep(model, profile, sets, grids, out, resume, overwrite, skip_infeasible, top, workers, scheduler, no_cache):
         """Evaluate a grid of designs in parallel: one CSV row per design, written as it goes."""
-        from . import engine
-        from .grid import build_axes, grid_size
-        from .sweep import run_sweep
+        from ..explore.evaluation import Job
+        from ..explore.executors import default_workers
+        from ..explore.grid import build_axes, grid_size
+        from ..explore.sweep import run_sweep
 
         m = _model(model, profile, sets)
         axes = build_axes(m, grids)
-        job = engine.Job.create(model, m.profile, _sets(sets), _cache_dir(no_cache), skip_infeasible)
+        job = Job.create(model, m.profile, _sets(sets), _cache_dir(no_cache), skip_infeasible)
         out = Path(out or f"{m.name}-{m.profile}-sweep.csv")
         try:
             with _terminate_as_interrupt():
-                result = run_sweep(m, job, axes, out, workers=workers or engine.default_workers(), scheduler=scheduler,
+                result = run_sweep(m, job, axes, out, workers=workers or default_workers(), scheduler=scheduler,
                                    resume=resume, overwrite=overwrite)
         except KeyboardInterrupt:
             done = max(0, out.read_bytes().count(b"\n") - 1) if out.is_file() else 0
@@ -110,7 +103,7 @@ def register(group: click.Group) -> None:
         _print_summary(Path(results), top, list(by) or None)
 
     @group.command("size-rail")
-    @model_options
+    @model_options(set_help="Set an input for every design (repeatable).")
     @click.option("--width", default="40..150:5mm", show_default=True, help="Outer widths: START..STOP:STEP[UNIT].")
     @click.option("--aspect", default="1..5:0.5", show_default=True, help="Height / width ratios: START..STOP:STEP.")
     @click.option("--thickness", default="1..15:1mm", show_default=True, help="Wall thicknesses: START..STOP:STEP[UNIT].")
@@ -119,7 +112,7 @@ def register(group: click.Group) -> None:
     def size_rail(model, profile, sets, width, aspect, thickness, top, out):
         """Frame-rail section search (stress < limit, deflection < limit, ranked by area) and the
         continuous minimum-mass section."""
-        from .rail_sizing import minimum_mass_section, search, space_from_options
+        from ..explore.rail_sizing import minimum_mass_section, search, space_from_options
 
         m = _model(model, profile, sets)
         space = space_from_options(width, aspect, thickness)
@@ -150,7 +143,7 @@ def register(group: click.Group) -> None:
             click.echo(f"\nwrote {len(table)} sections to {out}")
 
     @group.command()
-    @model_options
+    @model_options(set_help="Set an input for every design (repeatable).")
     @click.option("--configuration", "configurations", multiple=True,
                   help="Configurations to consider (repeatable or comma list; default all).")
     @click.option("--motor", "motors", multiple=True, help="Motors to consider (default A, B, C).")
@@ -170,18 +163,19 @@ def register(group: click.Group) -> None:
                  rail_thickness, seed, screen, maxfev, out, workers, scheduler, no_cache):
         """Maximise profit subject to every requirement check, over configuration, motor, battery,
         drive ratio and rail section."""
-        from . import engine
-        from .optimize import make_space, optimize as run_optimize
+        from ..explore.evaluation import Job
+        from ..explore.executors import default_workers
+        from ..explore.optimize import make_space, optimize as run_optimize
 
         m = _model(model, profile, sets)
         split = lambda items: [v for item in items for v in item.split(",") if v.strip()]  # noqa: E731
         space = make_space(m, split(configurations), split(motors) or ["A", "B", "C"], battery, drive_ratio,
                            rail_width, rail_aspect, rail_thickness)
-        job = engine.Job.create(model, m.profile, _sets(sets), _cache_dir(no_cache))
+        job = Job.create(model, m.profile, _sets(sets), _cache_dir(no_cache))
         try:
             with _terminate_as_interrupt():
                 res = run_optimize(m, job, space, seed=seed, screen=screen, maxfev=maxfev,
-                                   workers=workers or engine.default_workers(), scheduler=scheduler)
+                                   workers=workers or default_workers(), scheduler=scheduler)
         except KeyboardInterrupt:
             click.echo("bevgraph: interrupted: the designs evaluated so far are cached; the same command "
                        "picks them up", err=True)
@@ -199,11 +193,11 @@ def register(group: click.Group) -> None:
         else:
             b = res.best
             click.echo(f"\nbest overall: {_describe(m, b)}: profit {_fmt(b['profit'], m.unit('profit'))}")
-            margins = [n for n in b if n in m.graph.nodes and "margin" in m.graph.nodes[n].tags and isinstance(b[n], float)]
+            margins = [m.graph.margin_of(c) for c in m.checks() if isinstance(b.get(m.graph.margin_of(c)), float)]
             width = max(map(len, margins), default=0)
             click.echo("margins:\n" + "\n".join(f"  {n:<{width}}  {_fmt(b[n], m.unit(n))}" for n in margins))
         leg = res.legacy
-        fails = [c for c in leg if c in m.graph.nodes and "check" in m.graph.nodes[c].tags and leg[c] is False]
+        fails = [c for c in m.checks() if leg.get(c) is False]
         verdict = "meets every check" if leg["feasible"] else f"fails {', '.join(fails) or leg['error']}"
         click.echo(f"\nlegacy final design ({_describe(m, leg)}) under {m.profile}: profit "
                    f"{_fmt(leg.get('profit'), m.unit('profit'))}, {verdict}")
@@ -225,8 +219,8 @@ def register(group: click.Group) -> None:
     @click.option("--out", required=True, type=click.Path(dir_okay=False), help="Image file, e.g. profit.png.")
     def plot(results, x, y, hue, facet, where, out):
         """Plot a results table: feasible designs filled, infeasible hollow."""
-        from .plot import plot as draw
-        from .recorder import read_meta
+        from ..explore.plot import plot as draw
+        from ..explore.recorder import read_meta
 
         path = Path(results)
         written = draw(_read(path), read_meta(path), out, x, y, hue=hue, facet=facet, where=where)
@@ -234,9 +228,6 @@ def register(group: click.Group) -> None:
 
 
 def _fmt(value, unit) -> str:
-    from ..report import fmt_value
-    from ..units import fmt_unit
-
     if value is None or (isinstance(value, float) and value != value):
         return "not computed"
     return f"{fmt_value(value)} {fmt_unit(unit)}".rstrip()
@@ -256,7 +247,7 @@ _SECTION_COLUMNS = ("rail_width", "rail_height", "rail_thickness", "rail_area", 
 
 def _table(m, columns, rows) -> str:
     """Rows (dicts) as an aligned table, headed by the columns with the model's units."""
-    from .summary import label, text_table
+    from ..explore.summary import label, text_table
 
     cols = [c for c in columns if c in rows[0]]
     units = {c: m.unit(c) for c in cols if c in m.graph.nodes}
@@ -264,14 +255,14 @@ def _table(m, columns, rows) -> str:
 
 
 def _read(path: Path):
-    from .recorder import read_results
+    from ..explore.recorder import read_results
 
     return read_results(path)
 
 
 def _print_summary(path: Path, top: int, by):
-    from .recorder import read_meta
-    from .summary import summarize
+    from ..explore.recorder import read_meta
+    from ..explore.summary import summarize
 
     click.echo(summarize(_read(path), read_meta(path), top=top, by=by))
 

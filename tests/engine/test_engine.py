@@ -8,11 +8,12 @@ import types
 import pytest
 from hypothesis import given, strategies as st
 
-from bevgraph.cache import ResultCache, cache_key
-from bevgraph.errors import GraphError, InputError, NodeEvaluationError, UnitError, UnknownNodeError
-from bevgraph.graph import Graph, Session
-from bevgraph.node import Input, collect, node
-from bevgraph.units import conversion_factor, parse_quantity
+from bevgraph.engine.cache import ResultCache, cache_key
+from bevgraph.engine.errors import GraphError, InputError, NodeEvaluationError, UnitError, UnknownNodeError
+from bevgraph.engine.graph import Graph
+from bevgraph.engine.session import Session
+from bevgraph.engine.node import Input, collect, node
+from bevgraph.engine.units import conversion_factor, parse_quantity
 
 CALLS: list[str] = []
 

@@ -8,7 +8,8 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from .graph import Explanation, Graph
+from .graph import Graph
+from .session import Explanation
 from .units import fmt_unit
 
 
@@ -81,17 +82,18 @@ def values_csv(rows: Iterable[tuple[str, Any, str | None]]) -> str:
     return "\n".join(lines)
 
 
-def values_table(rows: list[tuple[str, Any, str | None]], descriptions: dict[str, str]) -> str:
-    """Aligned table; a check shows PASS/FAIL with its margin (``X_ok`` pairs with ``X_margin``)."""
+def values_table(rows: list[tuple[str, Any, str | None]], descriptions: dict[str, str],
+                 margins: dict[str, str] | None = None) -> str:
+    """Aligned table; a check (a key of ``margins``) shows PASS/FAIL with its margin's value."""
     values = {n: (v, u) for n, v, u in rows}
-    margins_shown = {n[:-3] + "_margin" for n, v, _ in rows
-                     if n.endswith("_ok") and isinstance(v, (bool, np.bool_)) and n[:-3] + "_margin" in values}
+    margins = {c: m for c, m in (margins or {}).items() if c in values and m in values}
+    margins_shown = set(margins.values())
     cells = []
     for n, v, u in rows:
         if n in margins_shown:
             continue
         note = descriptions.get(n, "")
-        margin = values.get(n[:-3] + "_margin") if n.endswith("_ok") else None
+        margin = values.get(margins[n]) if n in margins else None
         if margin is not None:
             mv, mu = margin
             note = f"margin {fmt_value(mv)} {fmt_unit(mu)}".rstrip() + f"  {note}"

@@ -68,7 +68,7 @@ def test_rounded_inputs_give_the_other_published_profit(final):
 def test_diff_attributes_the_q1_numbers_to_the_motor_count_correction():
     """legacy-static-lateral.md Q1: with the intended loads alone, stress 216.26 MPa, CG 0.622,
     Kus 0.066, springs 11,312 / 26,808, skidpad V 47.5 m/s and diameter 99.048."""
-    from bevgraph.compare import compare
+    from bevgraph.api import compare
 
     outputs = ["rail_stress", "cg_ratio", "kus", "spring_rate_front", "spring_rate_rear", "skidpad_speed",
                "skidpad_diameter", "profit"]

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
+from typing import Iterable
 
 import pint
 
@@ -20,11 +21,21 @@ def _registry() -> pint.UnitRegistry:
 
 
 ureg = _registry()
-ureg.define("USD = [currency] = dollar")
-ureg.define("vehicle = [] = vehicles")
-# the study's g (9.81, not the standard 9.80665), so that kus in deg/g is exactly 9.81 x deg/(m/s^2)
-ureg.define("gee = 9.81 * meter / second ** 2")
 Quantity = ureg.Quantity
+
+_DISPLAY: list[tuple[str, str]] = [("**2", "²"), ("**3", "³"), ("**4", "⁴"), ("*", "·")]
+
+
+def define_units(definitions: Iterable[tuple[str, str | None]]) -> None:
+    """Add a model package's own units to the registry: ``(pint definition, display symbol)``
+    pairs, e.g. ``("EUR = [currency] = euro", "€")``. Defining the same unit again is a no-op."""
+    for definition, symbol in definitions:
+        name = definition.split("=", 1)[0].strip()
+        if name not in ureg:
+            ureg.define(definition)
+        if symbol is not None and (name, symbol) not in _DISPLAY:
+            _DISPLAY.append((name, symbol))
+            fmt_unit.cache_clear()
 
 
 @lru_cache(maxsize=None)
@@ -82,9 +93,6 @@ def parse_quantity(text: str | float | int, unit: str) -> float:
     if math.isnan(value):
         raise UnitError("NaN is not a value")
     return value
-
-
-_DISPLAY = (("**2", "²"), ("**3", "³"), ("**4", "⁴"), ("*", "·"), ("USD", "$"), ("gee", "g"), ("vehicle", "vehicles"))
 
 
 @lru_cache(maxsize=None)

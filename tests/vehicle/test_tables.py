@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bevgraph.data import DataError, builtin_cycle, builtin_motor, read_cycle, read_motor
+from bevgraph.vehicle.tables import DataError, builtin_cycle, builtin_motor, read_cycle, read_motor
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = ROOT.parent / "shared" / "reference"
 
 

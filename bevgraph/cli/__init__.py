@@ -1,0 +1,78 @@
+"""The ``bevgraph`` command: the command group and its console entry point.
+
+Every error is one line on stderr and a non-zero exit (2 for bad input, 1 for a failed
+computation); set ``BEVGRAPH_DEBUG=1`` to see a traceback.
+"""
+from __future__ import annotations
+
+import os
+import sys
+
+import click
+
+from ..engine.errors import BevgraphError, NodeEvaluationError
+
+
+class UserError(click.ClickException):
+    """A BevgraphError on its way out: one line on stderr, exit 2 (bad input) or 1 (failed run)."""
+
+    def __init__(self, message: str, exit_code: int = 2):
+        super().__init__(message)
+        self.exit_code = exit_code
+
+    def show(self, file=None) -> None:
+        click.echo(f"bevgraph: error: {self.format_message()}", err=True)
+
+
+class Cli(click.Group):
+    """The command group; turns every error of a command into a UserError (no traceback)."""
+
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except (click.ClickException, click.exceptions.Exit, click.Abort, KeyboardInterrupt, BrokenPipeError):
+            raise
+        except BevgraphError as exc:
+            if os.environ.get("BEVGRAPH_DEBUG"):
+                raise
+            raise UserError(str(exc), 1 if isinstance(exc, NodeEvaluationError) else 2) from None
+        except Exception as exc:  # a bug: still one line, with a hint how to see more
+            if os.environ.get("BEVGRAPH_DEBUG"):
+                raise
+            raise UserError(f"internal error: {type(exc).__name__}: {exc} (BEVGRAPH_DEBUG=1 shows the traceback)",
+                            1) from None
+
+
+@click.group(cls=Cli, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="bevgraph")
+def cli():
+    """bevgraph: battery-electric-vehicle concept design as an equation graph with units."""
+
+
+from . import explore_commands, model_commands  # noqa: E402  (they add their commands to cli)
+
+for _module in (model_commands, explore_commands):
+    _module.register(cli)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console entry point: one-line errors (usage errors too), never a traceback."""
+    try:
+        cli.main(args=argv, prog_name="bevgraph", standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
+    except click.exceptions.Abort:
+        click.echo("bevgraph: aborted", err=True)
+        sys.exit(130)
+    except UserError as exc:
+        exc.show()
+        sys.exit(exc.exit_code)
+    except click.ClickException as exc:
+        click.echo(f"bevgraph: error: {exc.format_message()}", err=True)
+        sys.exit(exc.exit_code)
+    except KeyboardInterrupt:
+        click.echo("bevgraph: interrupted", err=True)
+        sys.exit(130)
+    except BrokenPipeError:  # the reader (e.g. `| head`) has gone: stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        sys.exit(0)

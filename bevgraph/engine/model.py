@@ -1,0 +1,187 @@
+"""The library API's engine: a model package, ``load`` of a model file under a profile, ``Model``.
+
+The engine knows no particular model: a ``ModelPackage`` hands it its nodes, the folder of
+its model files and profiles, its default model file and profile, and the source folders
+whose code versions the result cache. Precedence of values: input default < profile file <
+model file < ``set``.
+"""
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+from .cache import ResultCache, default_cache_dir
+from .errors import ModelFileError
+from .graph import Graph, closest
+from .modelfile import ModelFile, read_model_file, read_profile
+from .node import Node
+from .session import Explanation, Session
+
+ENGINE_DIR = Path(__file__).resolve().parent
+
+
+@dataclass(frozen=True)
+class ModelPackage:
+    """What the engine needs of a model: ``nodes()`` returns every node definition (all
+    profiles' variants); ``models_dir`` holds model files and ``profiles/NAME.toml``."""
+
+    name: str
+    nodes: Callable[[], list[Node]]
+    models_dir: Path
+    default_model: str
+    default_profile: str
+    source_dirs: tuple[Path, ...] = ()
+
+    @property
+    def profiles_dir(self) -> Path:
+        return self.models_dir / "profiles"
+
+    def default_model_path(self) -> Path:
+        return self.models_dir / self.default_model
+
+
+@lru_cache(maxsize=None)
+def source_version(folders: tuple[Path, ...]) -> str:
+    """Hash of the engine's and the package's source: part of every cache key (once per process)."""
+    h = hashlib.sha256()
+    for folder in (ENGINE_DIR, *folders):
+        for f in sorted(Path(folder).rglob("*.py")):
+            h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+class Model:
+    """One design under one profile: the library's main object (same verbs as the CLI)."""
+
+    def __init__(self, graph: Graph, spec: ModelFile, session: Session, profile_spec: ModelFile,
+                 package: ModelPackage):
+        self.graph, self.spec, self.session, self.profile_spec = graph, spec, session, profile_spec
+        self.package = package
+
+    @property
+    def profile(self) -> str:
+        return self.graph.profile
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    def set(self, values: dict[str, Any] | None = None, origin: str = "--set", **kw: Any) -> "Model":
+        """Set inputs (or pin computed nodes): ``m.set(capacity="40 kWh")``."""
+        for name, raw in {**(values or {}), **kw}.items():
+            self.session.assign(name, raw, origin)
+        return self
+
+    def __getitem__(self, name: str) -> Any:
+        """A node's value as a pint Quantity (unit-less data and flags as they are)."""
+        return self.session.quantity(name)
+
+    def value(self, name: str) -> Any:
+        """A node's value as a plain float in its declared unit (``unit(name)``)."""
+        return self.session.raw(name)
+
+    def unit(self, name: str) -> str | None:
+        return self.graph.nodes[self.graph.resolve(name)].unit
+
+    def node(self, name: str) -> Node:
+        return self.graph.nodes[self.graph.resolve(name)]
+
+    def evaluate(self, names: Iterable[str] | None = None) -> dict[str, Any]:
+        """Values of ``names`` (default: the headline outputs) as Quantities."""
+        return {n: self[n] for n in (self.outputs() if names is None else names)}
+
+    def explain(self, name: str, depth: int | None = None) -> Explanation:
+        return self.session.explain(name, depth)
+
+    def order(self, targets: Iterable[str] | None = None) -> list[tuple[str, list[str]]]:
+        """Stages ``(subsystem, nodes)`` in the order the models must run (see Graph.stages)."""
+        return self.graph.stages(targets)
+
+    def nodes(self, role: str | None = None) -> list[Node]:
+        """Every node of this profile (the CLI's ``nodes``), or those of one role."""
+        return [self.graph.nodes[n] for n in self.graph.names() if role is None or self.graph.nodes[n].role == role]
+
+    def check(self) -> tuple[int, int]:
+        """Evaluate every node that needs no expensive node (the CLI's ``check``); returns
+        (cheap nodes evaluated, expensive nodes not run). Raises on the first bad value."""
+        cheap = [n for n in self.graph.names() if not self.graph.needs_expensive(n)]
+        for n in cheap:
+            self.value(n)
+        return len(cheap), sum(node.expensive for node in self.graph.nodes.values())
+
+    def checks(self) -> list[str]:
+        """Every requirement check of this profile, cheap ones first."""
+        return sorted(self.graph.checks(), key=self.graph.needs_expensive)
+
+    def outputs(self) -> list[str]:
+        """The headline outputs, then every requirement check and its margin, cheap ones first."""
+        names = [self.graph.resolve(n) for n in self.spec.outputs if self._present(n)]
+        checks = self.checks()
+        margins = [self.graph.margin_of(c) for c in checks]
+        return list(dict.fromkeys([*names, *checks, *margins]))
+
+    def not_checked(self) -> list[str]:
+        """Requirements this profile does not evaluate (from its profile file)."""
+        return list(self.profile_spec.not_checked)
+
+    def _present(self, name: str) -> bool:
+        return name in self.graph.nodes or name in self.graph.aliases
+
+
+def load(path: str | Path | None = None, profile: str | None = None, *, package: ModelPackage,
+         cache: bool | ResultCache = True, set: dict[str, Any] | None = None,
+         switched: dict[str, str] | None = None) -> Model:
+    """Load a model file (default: the package's) under a profile (default: the file's, else
+    the package's default profile).
+
+    ``cache`` may be False (memory only), True (``BEVGRAPH_CACHE_DIR`` or the user cache) or
+    a ResultCache; ``switched`` makes named nodes use another profile's variant (see Graph).
+    """
+    if path is None:
+        spec = read_model_file(package.default_model_path())
+        profile = profile or package.default_profile
+    else:
+        spec = read_model_file(path)
+    profile = profile or spec.profile or package.default_profile
+    profile_spec = read_profile(package.profiles_dir, profile)  # validates the profile name
+    graph = build_graph(package.nodes, profile, switched)
+    if cache is True:
+        store = ResultCache(default_cache_dir())
+    elif cache is False:
+        store = ResultCache(None)
+    else:
+        store = cache
+    session = Session(graph, store, code_version=source_version(package.source_dirs))
+    model = Model(graph, spec, session, profile_spec, package)
+    where = spec.path.name if spec.path else "model file"
+    for origin, values in (("profile " + profile, profile_spec.values), (where, spec.values)):
+        for name, raw in values.items():
+            if not model._present(name):
+                raise ModelFileError(f"{origin}: unknown node {name!r}{closest(name, graph.names())}")
+            model.set({name: raw}, origin=origin)
+    known = _all_names(package.nodes)
+    for name in [*spec.outputs, *spec.diff_outputs]:  # another profile's node is skipped, a typo is an error
+        if name not in known and not model._present(name):
+            raise ModelFileError(f"{where}: unknown output {name!r}{closest(name, graph.names())}")
+    if set:
+        model.set(set)
+    return model
+
+
+@lru_cache(maxsize=None)
+def _all_names(nodes: Callable[[], list[Node]]) -> frozenset[str]:
+    return frozenset(name for n in nodes() for name in (n.name, *n.aliases))
+
+
+_GRAPHS: dict[tuple, Graph] = {}
+
+
+def build_graph(nodes: Callable[[], list[Node]], profile: str, switched: dict[str, str] | None = None) -> Graph:
+    """The validated graph of a profile (optionally with switched variants), built once per process."""
+    key = (nodes, profile, tuple(sorted((switched or {}).items())))
+    if key not in _GRAPHS:
+        _GRAPHS[key] = Graph(nodes(), profile, switched)
+    return _GRAPHS[key]

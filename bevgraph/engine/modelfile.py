@@ -1,0 +1,85 @@
+"""Model files and profile files (TOML), read and checked against their schema.
+
+A model file's ``[model]`` table holds ``name``, ``description``, ``profile``, the headline
+``outputs`` and ``diff_outputs`` (what ``bevgraph diff`` shows); ``[sweep]`` holds a design
+space; every other table (``[design]``, ``[layout]`` ...) only groups input values, given as
+numbers, booleans or strings with units (``"40 kWh"``). A profile file
+(``PROFILES_DIR/NAME.toml``) has the same form; its ``[model]`` may also list
+``not_checked``: requirements that profile does not evaluate.
+"""
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+from .errors import ModelFileError
+from .graph import closest
+
+RESERVED_TABLES = ("model", "sweep")
+
+
+@dataclass
+class ModelFile:
+    path: Path | None
+    name: str
+    description: str = ""
+    profile: str | None = None
+    outputs: list[str] = field(default_factory=list)
+    not_checked: list[str] = field(default_factory=list)
+    diff_outputs: list[str] = field(default_factory=list)
+    values: dict[str, Any] = field(default_factory=dict)
+    sweep: dict[str, Any] = field(default_factory=dict)
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise ModelFileError(f"model file not found: {path}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ModelFileError(f"{path}: not valid TOML ({exc})") from None
+    except OSError as exc:
+        raise ModelFileError(f"cannot read {path}: {exc.strerror}") from None
+
+
+def read_model_file(path: str | Path) -> ModelFile:
+    path = Path(path)
+    doc = read_toml(path)
+    head = doc.get("model", {})
+    if not isinstance(head, dict):
+        raise ModelFileError(f"{path}: [model] must be a table")
+    values: dict[str, Any] = {}
+    for table, content in doc.items():
+        if table in RESERVED_TABLES:
+            continue
+        if not isinstance(content, dict):
+            raise ModelFileError(f"{path}: top-level key {table!r} must be a [table] of values")
+        for key, value in content.items():
+            if key in values:
+                raise ModelFileError(f"{path}: {key!r} is given twice")
+            values[key] = value
+    lists = {}
+    for key in ("outputs", "diff_outputs", "not_checked"):
+        value = head.get(key, [])
+        if not (isinstance(value, list) and all(isinstance(o, str) for o in value)):
+            raise ModelFileError(f"{path}: [model] {key} must be a list of names")
+        lists[key] = value
+    return ModelFile(path=path, name=str(head.get("name", path.stem)), description=str(head.get("description", "")),
+                     profile=head.get("profile"), values=values, sweep=doc.get("sweep", {}), **lists)
+
+
+def profile_names(profiles_dir: Path) -> list[str]:
+    return sorted(p.stem for p in profiles_dir.glob("*.toml"))
+
+
+@lru_cache(maxsize=None)
+def read_profile(profiles_dir: Path, profile: str) -> ModelFile:
+    path = profiles_dir / f"{profile}.toml"
+    if not path.is_file():
+        names = profile_names(profiles_dir)
+        raise ModelFileError(f"unknown profile {profile!r}{closest(profile, names)}; choose one of {', '.join(names)}")
+    return read_model_file(path)

@@ -1,0 +1,181 @@
+"""One design's values on a graph: lazy, memoised evaluation, invalidation, explain.
+
+``Session`` evaluates on demand: asking for a node computes only its ancestors; ``assign``
+forgets only the descendants of what changed. Expensive nodes go through the result cache.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .cache import ResultCache, cache_key
+from .errors import BevgraphError, InputError, NodeEvaluationError, UnitError
+from .graph import Graph
+from .node import Node
+from .units import Quantity, parse_quantity, parse_unit
+
+
+@dataclass
+class Explanation:
+    """One node of an explain tree (the CLI renders it; the API returns it)."""
+
+    name: str
+    value: Any
+    unit: str | None
+    origin: str
+    description: str
+    equation: str
+    variant: str
+    seconds: float
+    children: list["Explanation"] = field(default_factory=list)
+    repeated: bool = False   # shown earlier in the tree; children omitted
+    truncated: bool = False  # --depth reached; children omitted
+
+
+def as_quantity(value: Any, unit: str | None) -> Any:
+    """A pint Quantity for numeric values with a unit; everything else as it is."""
+    if unit is None or isinstance(value, (bool, np.bool_, str)):
+        return value
+    if isinstance(value, (int, float, np.floating, np.integer, np.ndarray)):
+        return Quantity(value, parse_unit(unit))
+    return value
+
+
+class Session:
+    """Values of one design on one graph: lazy, memoised, invalidated by ``set``."""
+
+    def __init__(self, graph: Graph, cache: ResultCache | None = None, code_version: str = ""):
+        self.graph = graph
+        self.cache = cache
+        self.code_version = code_version
+        self._given: dict[str, tuple[Any, str]] = {}   # name -> (value, origin)
+        self._memo: dict[str, Any] = {}
+        self._origin: dict[str, str] = {}
+        self._seconds: dict[str, float] = {}
+
+    # -- values in
+    def assign(self, name: str, raw: Any, origin: str) -> None:
+        """Give a node a value (parsed and validated); forget what depended on it."""
+        canonical = self.graph.resolve(name)
+        node = self.graph.nodes[canonical]
+        if node.is_input:
+            value = node.parse(raw)
+        elif node.unit is not None and not isinstance(raw, (bool, np.bool_)):
+            value = self._pin(node, raw)
+        elif isinstance(raw, str) and raw.strip().lower() in ("true", "false"):  # a pinned check
+            value = raw.strip().lower() == "true"
+        else:
+            value = raw
+        self._given[canonical] = (value, origin)
+        self._forget(canonical)
+
+    @staticmethod
+    def _pin(node: Node, raw: Any) -> float:
+        """A computed node set by hand (its ancestors are then not evaluated)."""
+        try:
+            value = parse_quantity(raw, node.unit)
+        except UnitError as exc:
+            raise UnitError(f"{node.name}: {exc}") from None
+        return node.check_range(value)
+
+    def _forget(self, name: str) -> None:
+        for n in (name, *self.graph.descendants(name)):
+            self._memo.pop(n, None)
+            self._origin.pop(n, None)
+            self._seconds.pop(n, None)
+
+    # -- values out
+    def raw(self, name: str) -> Any:
+        """The value in the node's own unit, as a plain float / array / object."""
+        return self._value(self.graph.resolve(name))
+
+    def quantity(self, name: str) -> Any:
+        canonical = self.graph.resolve(name)
+        return as_quantity(self._value(canonical), self.graph.nodes[canonical].unit)
+
+    def origin(self, name: str) -> str:
+        canonical = self.graph.resolve(name)
+        self._value(canonical)
+        return self._origin[canonical]
+
+    def _value(self, name: str) -> Any:
+        memo = self._memo
+        try:
+            return memo[name]
+        except KeyError:
+            pass
+        stack = [name]  # depth-first, without recursion: graphs may be thousands of nodes deep
+        while stack:
+            n = stack[-1]
+            if n in memo:
+                stack.pop()
+                continue
+            node = self.graph.nodes[n]
+            seconds = 0.0
+            if n in self._given:
+                value, origin = self._given[n]
+            elif node.is_input:
+                if node.default is None:
+                    raise InputError(f"input {n!r} has no value: set it in the model file or with --set {n}=...")
+                value, origin = node.default, "default"
+            else:
+                plan = self.graph.plan[n]
+                missing = [d for d, _ in plan if d not in memo]
+                if missing:
+                    stack.extend(missing)
+                    continue
+                args = [memo[d] if f is None or f == 1.0 else memo[d] * f for d, f in plan]
+                started = time.perf_counter()
+                value, origin = self._compute(node, args)
+                seconds = time.perf_counter() - started  # this node's own time, dependencies excluded
+            memo[n] = value
+            self._origin[n] = origin
+            self._seconds[n] = seconds
+            stack.pop()
+        return memo[name]
+
+    def _compute(self, node: Node, args: list[Any]) -> tuple[Any, str]:
+        key = None
+        if node.expensive and self.cache is not None:
+            si = [a if f is None or isinstance(a, (bool, np.bool_)) else a * f
+                  for a, f in zip(args, self.graph.si_factors[node.name])]
+            # the variant is part of the key: a diff's mixed graph may run another profile's variant
+            key = cache_key(node.name, f"{node.version}:{node.variant}:{self.code_version}",
+                            self.graph.base_profile, dict(zip(node.deps, si)))
+            hit, value = self.cache.get(key)
+            if hit:
+                return value, "cache"
+        try:
+            value = node.func(*args)
+        except BevgraphError as exc:
+            raise type(exc)(f"{node.name}: {exc}") from None
+        except Exception as exc:  # a physics function failed: name the node, hide the traceback
+            raise NodeEvaluationError(f"{node.name}: {type(exc).__name__}: {exc}") from None
+        if key is not None:
+            self.cache.put(key, value)
+        return value, "computed"
+
+    # -- explain
+    def explain(self, name: str, depth: int | None = None) -> Explanation:
+        seen: set[str] = set()
+
+        def build(n: str, level: int) -> Explanation:
+            node = self.graph.nodes[n]
+            value = self._value(n)
+            item = Explanation(name=n, value=value, unit=node.unit, origin=self._origin[n],
+                               description=node.description, equation=node.equation,
+                               variant=node.variant, seconds=self._seconds.get(n, 0.0))
+            deps = [] if n in self._given else [d for d, _ in self.graph.plan.get(n, ())]
+            if n in seen and deps:
+                item.repeated = True
+            elif deps and depth is not None and level >= depth:
+                item.truncated = True
+            else:
+                seen.add(n)
+                item.children = [build(d, level + 1) for d in deps]
+            return item
+
+        return build(self.graph.resolve(name), 0)

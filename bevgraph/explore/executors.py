@@ -1,0 +1,139 @@
+"""Where designs are evaluated: local worker processes or an existing Dask cluster.
+
+An executor takes a job and batches of ``(index, {name: value})`` and yields the result rows
+of each batch as it finishes; the task function must be importable by the workers.
+"""
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+import signal
+import threading
+import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any, Callable, Iterator
+
+from ..engine.errors import BevgraphError, InputError
+from .evaluation import evaluate_batch
+
+CONNECT_TIMEOUT = 10.0  # [s] to reach a Dask scheduler
+
+
+def _worker_init(parent: int) -> None:
+    """Workers leave Ctrl-C to the driver, which stops the pool (no traceback per worker), die
+    on SIGTERM (not the driver's handler, inherited by fork), and exit when the driver is gone
+    (killed with -9, it cannot stop them itself)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+class WorkerError(BevgraphError):
+    """The executor itself failed (a worker process died, the cluster went away)."""
+
+
+class LocalExecutor:
+    """Local worker processes (``workers`` > 1), or this process itself."""
+
+    def __init__(self, workers: int):
+        self.workers = max(1, workers)
+
+    def run(self, job: Any, batches: list[list], task: Callable = evaluate_batch) -> Iterator[list[dict]]:
+        """``task(job, batch)`` of every batch, yielded as batches finish (all submitted at once)."""
+        if self.workers == 1 or len(batches) <= 1:
+            for batch in batches:
+                yield task(job, batch)
+            return
+        methods = multiprocessing.get_all_start_methods()
+        context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+        pool = ProcessPoolExecutor(max_workers=min(self.workers, len(batches)), mp_context=context,
+                                   initializer=_worker_init, initargs=(os.getpid(),))
+        finished = False
+        try:
+            pending = {pool.submit(task, job, b) for b in batches}
+            while pending:
+                # wake up now and then: a blocked wait would hold Ctrl-C / SIGTERM until a batch ends
+                done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
+                for future in done:
+                    try:
+                        result = future.result()
+                    except BrokenProcessPool as exc:
+                        raise WorkerError(f"a worker process died ({exc}); the rows written so far are kept") from None
+                    yield result
+            finished = True
+        finally:
+            if not finished:  # interrupted or failed: do not wait for the running batches
+                for process in list(getattr(pool, "_processes", {}).values()):  # no public API before 3.14
+                    process.terminate()
+            pool.shutdown(wait=True, cancel_futures=True)
+
+    def close(self) -> None:
+        pass
+
+
+class DaskExecutor:
+    """An existing Dask distributed cluster (its workers need bevgraph installed); connects at once."""
+
+    def __init__(self, address: str):
+        try:
+            from distributed import Client
+            from distributed.comm.addressing import parse_address, parse_host_port
+        except ImportError:
+            raise InputError("--scheduler needs Dask distributed: pip install 'dask[distributed]'") from None
+        try:  # a malformed address fails here, before a Client half-exists (its cleanup would stall)
+            scheme, location = parse_address(address)
+            if scheme in ("tcp", "tls"):
+                parse_host_port(location)
+        except ValueError as exc:
+            raise InputError(f"--scheduler {address!r}: {exc}; give e.g. tcp://127.0.0.1:8786") from None
+        try:
+            self.client = Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise InputError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+        self.address = address
+
+    def run(self, job: Any, batches: list[list], task: Callable = evaluate_batch) -> Iterator[list[dict]]:
+        from distributed import as_completed
+
+        futures = [self.client.submit(task, job, b, pure=False) for b in batches]
+        try:
+            for future in as_completed(futures, loop=self.client.loop):
+                try:
+                    result = future.result()
+                except BevgraphError:
+                    raise
+                except Exception as exc:  # the cluster's failures (a killed worker, a lost scheduler)
+                    raise WorkerError(f"the Dask cluster at {self.address} failed a batch: {type(exc).__name__}: {exc}") from None
+                yield result
+        finally:
+            for f in futures:
+                f.cancel()
+
+    def close(self) -> None:
+        self.client.close()
+
+
+@contextlib.contextmanager
+def open_executor(workers: int, scheduler: str | None = None):
+    """The executor of a run: the Dask cluster at ``scheduler``, else ``workers`` local processes.
+
+    ``executor.run(job, batches, task)`` yields ``task(job, batch)`` (rows) as batches finish;
+    ``task`` must be importable by the workers.
+    """
+    executor = DaskExecutor(scheduler) if scheduler else LocalExecutor(workers)
+    try:
+        yield executor
+    finally:
+        executor.close()
+
+
+def default_workers() -> int:
+    return os.cpu_count() or 1

@@ -1,0 +1,112 @@
+"""Motor maps and drive cycles as the simulators read them: immutable, validated numeric tables.
+
+Pure numeric (SI units, numpy arrays); reading them from files is the model's business
+(``bevgraph.vehicle.tables``). Invalid tables raise :class:`TableError`.
+"""
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+class TableError(ValueError):
+    """A motor map or drive cycle whose numbers are not a valid table."""
+
+
+@dataclass(frozen=True, eq=False)
+class MotorMap:
+    """Peak-torque curve and efficiency map of one motor + inverter.
+
+    peak_speed [rad/s], peak_torque [N*m]: the peak-torque curve (end values held, zero above
+    the last speed). map_torque [N*m] (rows) x map_speed [rad/s] (columns): efficiency [-].
+    ``specs`` holds the catalogue data of the file's header in SI units (``motor_mass`` [kg],
+    ``inverter_mass`` [kg], ``pair_cost`` [USD], ``motor_diameter`` [m], ``inverter_height``
+    [m], ``legacy_gearbox`` ('high' or 'low': the legacy study's fixed gearbox class).
+    """
+
+    name: str
+    peak_speed: np.ndarray
+    peak_torque: np.ndarray
+    map_speed: np.ndarray
+    map_torque: np.ndarray
+    efficiency: np.ndarray
+    specs: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        for field in ("peak_speed", "peak_torque", "map_speed", "map_torque", "efficiency"):
+            arr = np.ascontiguousarray(getattr(self, field), dtype=float)
+            arr.setflags(write=False)
+            object.__setattr__(self, field, arr)
+        if self.efficiency.shape != (self.map_torque.size, self.map_speed.size):
+            raise TableError(f"motor {self.name}: efficiency map is {self.efficiency.shape}, "
+                            f"expected {(self.map_torque.size, self.map_speed.size)} (torque x speed)")
+        if self.peak_speed.size != self.peak_torque.size or self.peak_speed.size < 2:
+            raise TableError(f"motor {self.name}: peak-torque curve needs matching speed and torque columns")
+        for label, axis in (("peak speed", self.peak_speed), ("map speed", self.map_speed),
+                            ("map torque", self.map_torque)):
+            if not np.all(np.diff(axis) > 0):
+                raise TableError(f"motor {self.name}: {label} breakpoints must increase strictly")
+        if not (np.all(np.isfinite(self.efficiency)) and np.all(np.isfinite(self.peak_torque))):
+            raise TableError(f"motor {self.name}: non-finite values in the map")
+
+    @property
+    def max_speed(self) -> float:
+        """Cut-off speed [rad/s]: no torque above it."""
+        return float(self.peak_speed[-1])
+
+    @property
+    def max_torque(self) -> float:
+        """Largest peak torque [N*m]."""
+        return float(self.peak_torque.max())
+
+    def fingerprint(self) -> str:
+        h = hashlib.sha256(self.name.encode())
+        h.update(repr(sorted(self.specs.items())).encode())
+        for arr in (self.peak_speed, self.peak_torque, self.map_speed, self.map_torque, self.efficiency):
+            h.update(arr.tobytes())
+        return h.hexdigest()
+
+    def __repr__(self) -> str:
+        return f"MotorMap({self.name!r}, peak {self.max_torque:g} N*m, cut-off {self.max_speed:g} rad/s)"
+
+
+@dataclass(frozen=True, eq=False)
+class DriveCycle:
+    """A speed trace: time [s] and speed [m/s], linearly interpolated, repeated by the range run."""
+
+    name: str
+    time: np.ndarray
+    speed: np.ndarray
+
+    def __post_init__(self):
+        for field in ("time", "speed"):
+            arr = np.ascontiguousarray(getattr(self, field), dtype=float)
+            arr.setflags(write=False)
+            object.__setattr__(self, field, arr)
+        if self.time.size != self.speed.size or self.time.size < 2:
+            raise TableError(f"cycle {self.name}: time and speed need the same length (>= 2)")
+        if not np.all(np.diff(self.time) > 0):
+            raise TableError(f"cycle {self.name}: time must increase strictly")
+        if not (np.all(np.isfinite(self.speed)) and np.all(self.speed >= 0)):
+            raise TableError(f"cycle {self.name}: speeds must be finite and >= 0")
+
+    @property
+    def period(self) -> float:
+        """Repeat period [s]: the last time stamp (the legacy cycle runs t = 1 ... 600 s)."""
+        return float(self.time[-1])
+
+    @property
+    def distance(self) -> float:
+        """Length of one lap [m] (trapezoidal)."""
+        return float(np.trapezoid(self.speed, self.time))
+
+    def fingerprint(self) -> str:
+        h = hashlib.sha256(self.name.encode())
+        h.update(self.time.tobytes())
+        h.update(self.speed.tobytes())
+        return h.hexdigest()
+
+    def __repr__(self) -> str:
+        return f"DriveCycle({self.name!r}, {self.period:g} s, {self.distance / 1000:.4g} km)"
