@@ -54,7 +54,7 @@ def bicycle_model(mass, yaw_inertia, cg_a, cg_b, cornering_stiffness_front, corn
 @node(None, name="skidpad_run", profile="legacy", expensive=True,
       inputs={"skidpad_steer": "deg", "skidpad_start_speed": "m/s", "skidpad_speed_step": "m/s",
               "skidpad_lateral_accel": "m/s**2"},
-      eq="0.5 m/s steps until the 200 s mean radius is in [49.5, 50.5] m, then 1000 s")
+      eq="ΔV steps until the 200 s mean radius is in [49.5, 50.5] m, then 1000 s")
 def skidpad_run_speed_search(bicycle_model, skidpad_steer, skidpad_start_speed, skidpad_speed_step, skidpad_max_steps,
                              skidpad_lateral_accel):
     """The legacy skidpad procedure (bounded: a search that cannot converge says so)."""
@@ -64,7 +64,7 @@ def skidpad_run_speed_search(bicycle_model, skidpad_steer, skidpad_start_speed, 
 
 @node(None, name="skidpad_run", profile="corrected",
       inputs={"skidpad_steer": "deg", "skidpad_circle_radius": "m", "skidpad_lateral_accel": "gee", "gravity": "m/s**2"},
-      eq="steady state on the 50 m circle at 0.8 g; speed root-found at the legacy steer")
+      eq="steady state on the circle R at a_y,req; speed root-found at the legacy steer")
 def skidpad_run_steady_state(bicycle_model, skidpad_steer, skidpad_circle_radius, skidpad_lateral_accel,
                              friction_coefficient, gravity):
     """Steady-state skidpad check with friction limits (corrected.md 13)."""
@@ -78,7 +78,7 @@ def skidpad_speed_search(skidpad_run):
     return skidpad_run.speed if skidpad_run.converged else math.nan
 
 
-@node("m/s", name="skidpad_speed", profile="corrected", eq="V with R_ss(V) = 50 m at the legacy steer", role="performance")
+@node("m/s", name="skidpad_speed", profile="corrected", eq="V with R_ss(V) = R at the legacy steer", role="performance")
 def skidpad_speed_root(skidpad_run):
     """Speed whose steady radius at the legacy steer angle is the skidpad radius (for comparison with
     legacy only: it ignores friction, see lateral_accel_max for what the tyres allow)."""

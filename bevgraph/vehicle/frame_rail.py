@@ -33,19 +33,19 @@ class LoadList:
 
 # -- what the legacy scripts put in the list (quirks Q2, Q3) and what the corrected model does
 
-@node("kg", name="front_battery_load", profile="legacy", inputs={"battery_mass": "kg"}, eq="m_bat · f_bat,front (main 1, sweep 0.5)")
+@node("kg", name="front_battery_load", profile="legacy", inputs={"battery_mass": "kg"}, eq="m_bat · f_bat,front")
 def front_battery_load_fraction(battery_mass, battery_load_front_fraction):
     """Battery mass at the front position, as the legacy script loads it (Q3: main 1.25x in total)."""
     return battery_mass * battery_load_front_fraction
 
 
-@node("kg", name="rear_battery_load", profile="legacy", inputs={"battery_mass": "kg"}, eq="m_bat · f_bat,rear (main 0.25, sweep 0.5)")
+@node("kg", name="rear_battery_load", profile="legacy", inputs={"battery_mass": "kg"}, eq="m_bat · f_bat,rear")
 def rear_battery_load_fraction(battery_mass, battery_load_rear_fraction):
     """Battery mass at the rear position, as the legacy script loads it (Q3)."""
     return battery_mass * battery_load_rear_fraction
 
 
-@node("kg", name="front_cargo_load", profile="legacy", inputs={"cargo_mass": "kg"}, eq="m_c · f_c,front (main 0.25, sweep 0)")
+@node("kg", name="front_cargo_load", profile="legacy", inputs={"cargo_mass": "kg"}, eq="m_c · f_c,front")
 def front_cargo_load_fraction(cargo_mass, cargo_load_front_fraction):
     """Cargo mass at the front position, as the legacy script loads it (Q3: main 1.25x in total)."""
     return cargo_mass * cargo_load_front_fraction

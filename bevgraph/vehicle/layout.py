@@ -17,7 +17,7 @@ def rear_axle_position(front_overhang, wheelbase):
     return front_overhang + wheelbase
 
 
-@node("m", name="front_motor_position", profile="legacy", inputs={"x_front_motor": "m"}, eq="layout x (main 0.4, sweep 0.322)")
+@node("m", name="front_motor_position", profile="legacy", inputs={"x_front_motor": "m"}, eq="x_front_motor (the script's layout x)")
 def front_motor_position_layout(x_front_motor):
     """Front motor CG position as the script placed it (main: 0.4 m, not 300 mm from the axle)."""
     return x_front_motor
@@ -29,7 +29,7 @@ def front_motor_position_offset(front_axle_position, motor_axle_offset):
     return front_axle_position - motor_axle_offset
 
 
-@node("m", name="rear_motor_position", profile="legacy", inputs={"x_rear_motor": "m"}, eq="layout x (3.022)")
+@node("m", name="rear_motor_position", profile="legacy", inputs={"x_rear_motor": "m"}, eq="x_rear_motor (the script's layout x)")
 def rear_motor_position_layout(x_rear_motor):
     """Rear motor CG position as the script placed it."""
     return x_rear_motor
@@ -69,7 +69,7 @@ def driveline_cg_height_wheel_centre(tyre_diameter):
 
 
 @node("m", name="gearbox_cg_offset", profile="legacy", inputs={"gearbox_low_length": "m", "gearbox_high_length": "m"},
-      eq="box length / 2 (the 0.3 × 0.5 m box: 0.15 m)")
+      eq="box length / 2 (the box's first dimension)")
 def gearbox_cg_offset_box_length(gearbox_high_torque, gearbox_low_length, gearbox_high_length):
     """Gearbox CG above the ground-clearance line as the script had it: half the box's first
     dimension (its length), not its height. Kept: the published CG height needs it."""

@@ -72,21 +72,21 @@ def range_run_legacy(longitudinal_plant, motor_map, cycle, time_step):
 
 
 @node(None, name="range_run", profile="corrected", expensive=True,
-      eq="PI driver with anti-windup on the repeated cycle, distance at 95 % energy used")
+      eq="PI driver with anti-windup on the repeated cycle, distance when the useful energy is used")
 def range_run_corrected(longitudinal_plant, motor_map, cycle):
     """Range run on the repeated drive cycle (corrected.md 10)."""
     return sim.range_run(longitudinal_plant, motor_map, cycle)
 
 
 @node(None, name="slope_run", profile="legacy", inputs={"time_step": "s", "slope_speed": "m/s"}, expensive=True,
-      eq="ode3, PI driver at 30 km/h on the grade for 1000 s")
+      eq="ode3, PI driver at v_slope on the grade for 1000 s")
 def slope_run_legacy(longitudinal_plant, motor_map, time_step, slope_grade, slope_speed):
     """The legacy `slope` model."""
     return sim.legacy_slope_run(longitudinal_plant, motor_map, time_step, grade=slope_grade, speed=slope_speed)
 
 
 @node(None, name="slope_run", profile="corrected", inputs={"slope_speed": "m/s"},
-      eq="steady state: wheel force within traction, torque within 0.7 · peak")
+      eq="steady state: wheel force within traction, torque within f_cont · T_peak")
 def slope_run_steady_state(longitudinal_plant, motor_map, slope_grade, slope_speed, continuous_torque_fraction):
     """Steady-state check of the 12 % grade at 30 km/h (corrected.md 11)."""
     return sim.slope_check(longitudinal_plant, motor_map, grade=slope_grade, speed=slope_speed,
