@@ -8,7 +8,7 @@ import click
 from ..api import compare
 from ..engine import report
 from ..engine.node import ROLES
-from .options import model_options, no_cache_option, open_model, parse_sets
+from .options import model_options, no_cache_option, open_model, parse_sets, plural, terminal_width, wrap
 
 FORMATS = click.Choice(["table", "json", "csv"])
 
@@ -23,28 +23,35 @@ def register(cli: click.Group) -> None:
 @click.argument("nodes", nargs=-1)
 @model_options
 @no_cache_option
-@click.option("--format", "fmt", type=FORMATS, default="table", show_default=True)
-def eval_cmd(nodes, model, profile, sets, no_cache, fmt):
+@click.option("--format", "fmt", type=FORMATS, default="table", show_default=True, help="Output format.")
+@click.option("--wide", is_flag=True, help="Do not wrap descriptions to the terminal width.")
+def eval_cmd(nodes, model, profile, sets, no_cache, fmt, wide):
     """Evaluate NODES (default: the headline outputs and every requirement check)."""
     m = open_model(model, profile, sets, no_cache)
     names = [m.graph.resolve(n) for n in nodes] if nodes else m.outputs()
     rows = [(n, m.value(n), m.unit(n)) for n in names]
+    pinned = [n for n in names if m.session.pinned(n)]
     if fmt == "json":
-        click.echo(report.values_json(m.name, m.profile, rows))
+        click.echo(report.values_json(m.name, m.profile, rows, pinned))
     elif fmt == "csv":
-        click.echo(report.values_csv(rows))
+        click.echo(report.values_csv(rows, pinned))
     else:
+        width = terminal_width()
         click.echo(f"{m.name} [{m.profile}]")
         margins = {n: m.graph.margin_of(n) for n in names if m.graph.is_check(n)}
-        click.echo(report.values_table(rows, {n: m.node(n).description for n in names}, margins))
+        click.echo(report.values_table(rows, {n: m.node(n).description for n in names}, margins, pinned,
+                                       width=width, wide=wide))
         checks = list(margins)
         failed = [n for n in checks if not m.value(n)]
         if checks:
             verdict = f"FAILS {len(failed)} of {len(checks)} requirement checks: {', '.join(failed)}" if failed \
-                else f"passes all {len(checks)} requirement checks it evaluates"
-            click.echo(f"\n{m.name} [{m.profile}] {verdict}")
+                else f"passes all {plural(len(checks), 'requirement check')} it evaluates"
+            click.echo("")
+            click.echo(wrap(f"{m.name} [{m.profile}] {verdict}", width, wide))
+            if pinned:
+                click.echo(wrap(f"pinned by hand (their formulas bypassed): {', '.join(pinned)}", width, wide))
             if m.not_checked():
-                click.echo(f"not checked under {m.profile}: {'; '.join(m.not_checked())}")
+                click.echo(wrap(f"not checked under {m.profile}: {'; '.join(m.not_checked())}", width, wide))
 
 
 @click.command()

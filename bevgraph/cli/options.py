@@ -1,6 +1,9 @@
 """The CLI's shared options and the model they open."""
 from __future__ import annotations
 
+import shutil
+import textwrap
+
 import click
 
 from ..api import load
@@ -40,3 +43,18 @@ def model_options(fn=None, *, sets: bool = True, set_help: str = "Set an input (
 
 def no_cache_option(fn):
     return click.option("--no-cache", is_flag=True, help="Do not read or write the disk cache of expensive results.")(fn)
+
+
+def terminal_width() -> int:
+    """Columns to fit: the terminal's (or $COLUMNS), at most 100."""
+    return max(40, min(100, shutil.get_terminal_size((100, 24)).columns))
+
+
+def wrap(text: str, width: int, wide: bool = False) -> str:
+    """A message wrapped to ``width`` (continuation lines indented), unless ``wide``."""
+    return text if wide else "\n".join(textwrap.wrap(text, width, subsequent_indent="  ", break_on_hyphens=False))
+
+
+def plural(count: int, noun: str) -> str:
+    """``1 design``, ``2 designs``."""
+    return f"{count} {noun}" if count == 1 else f"{count} {noun}s"

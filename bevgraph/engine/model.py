@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from .cache import ResultCache, default_cache_dir
-from .errors import ModelFileError
+from .errors import BevgraphError, ModelFileError
 from .graph import Graph, closest
 from .modelfile import ModelFile, read_model_file, read_profile
 from .node import Node
@@ -70,9 +70,9 @@ class Model:
         return self.spec.name
 
     def set(self, values: dict[str, Any] | None = None, origin: str = "--set", **kw: Any) -> "Model":
-        """Set inputs (or pin computed nodes): ``m.set(capacity="40 kWh")``."""
-        for name, raw in {**(values or {}), **kw}.items():
-            self.session.assign(name, raw, origin)
+        """Set inputs (or pin computed nodes): ``m.set(capacity="40 kWh")``. All or nothing: a bad
+        value changes none of them."""
+        self.session.assign_many({**(values or {}), **kw}, origin)
         return self
 
     def __getitem__(self, name: str) -> Any:
@@ -90,7 +90,9 @@ class Model:
         return self.graph.nodes[self.graph.resolve(name)]
 
     def evaluate(self, names: Iterable[str] | None = None) -> dict[str, Any]:
-        """Values of ``names`` (default: the headline outputs) as Quantities."""
+        """Values of ``names`` (one name, a list, or default: the headline outputs) as Quantities."""
+        if isinstance(names, str):
+            names = [names]
         return {n: self[n] for n in (self.outputs() if names is None else names)}
 
     def explain(self, name: str, depth: int | None = None) -> Explanation:
@@ -158,10 +160,13 @@ def load(path: str | Path | None = None, profile: str | None = None, *, package:
     model = Model(graph, spec, session, profile_spec, package)
     where = spec.path.name if spec.path else "model file"
     for origin, values in (("profile " + profile, profile_spec.values), (where, spec.values)):
-        for name, raw in values.items():
+        for name in values:
             if not model._present(name):
                 raise ModelFileError(f"{origin}: unknown node {name!r}{closest(name, graph.names())}")
-            model.set({name: raw}, origin=origin)
+        try:
+            model.set(values, origin=origin)
+        except BevgraphError as exc:
+            raise ModelFileError(f"{origin}: {exc}") from None
     known = _all_names(package.nodes)
     for name in [*spec.outputs, *spec.diff_outputs]:  # another profile's node is skipped, a typo is an error
         if name not in known and not model._present(name):

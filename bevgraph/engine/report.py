@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import math
+import textwrap
 from dataclasses import fields, is_dataclass
 from typing import Any, Iterable
 
@@ -29,15 +30,22 @@ def plain(value: Any) -> tuple[Any, str | None]:
     return summary(value, width=400), None
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
 def fmt_value(value: Any) -> str:
+    """A value for people: PASS/FAIL, grouped digits, ``1.2 × 10⁻⁵`` instead of e-notation."""
     if isinstance(value, (bool, np.bool_)):
         return "PASS" if value else "FAIL"
     if isinstance(value, (int, float, np.floating, np.integer)):
         v = float(value)
         if not math.isfinite(v):
             return "inf" if v > 0 else ("-inf" if v < 0 else "nan")
-        if v != 0 and (abs(v) >= 1e7 or abs(v) < 1e-4):
-            return f"{v:.7g}"
+        if v != 0 and (abs(v) >= 1e15 or abs(v) < 1e-4):
+            mantissa, exponent = f"{v:.4e}".split("e")
+            return f"{float(mantissa):.5g} × 10{str(int(exponent)).translate(_SUPERSCRIPT)}"
+        if abs(v) >= 1e7:
+            return f"{v:,.0f}"
         return f"{v:,.7g}" if abs(v) < 1e5 else f"{v:,.2f}"
     if isinstance(value, str):
         return value
@@ -63,28 +71,42 @@ def summary(value: Any, width: int = 100) -> str:
     return text if len(text) <= width else text[:width - 3] + "..."
 
 
-def values_json(model_name: str, profile: str, rows: Iterable[tuple[str, Any, str | None]]) -> str:
+def values_json(model_name: str, profile: str, rows: Iterable[tuple[str, Any, str | None]],
+                pinned: Iterable[str] = ()) -> str:
+    pinned = set(pinned)
     out: dict[str, Any] = {}
     for name, value, unit in rows:
         v, reason = plain(value)
         entry: dict[str, Any] = {"value": v, "unit": unit}
         if reason:
             entry["reason"] = reason
+        if name in pinned:
+            entry["pinned"] = True
         out[name] = entry
     return json.dumps({"model": model_name, "profile": profile, "values": out}, indent=2)
 
 
-def values_csv(rows: Iterable[tuple[str, Any, str | None]]) -> str:
-    lines = ["name,value,unit"]
+def values_csv(rows: Iterable[tuple[str, Any, str | None]], pinned: Iterable[str] = ()) -> str:
+    pinned = set(pinned)
+    lines = ["name,value,unit,pinned"]
     for name, value, unit in rows:
-        v, reason = plain(value)
-        lines.append(f"{name},{'' if v is None else v},{unit or ''}")
+        v, _ = plain(value)
+        text = "" if v is None else str(v)
+        if "," in text or '"' in text:
+            text = '"' + text.replace('"', '""') + '"'
+        lines.append(f"{name},{text},{unit or ''},{'true' if name in pinned else ''}")
     return "\n".join(lines)
 
 
 def values_table(rows: list[tuple[str, Any, str | None]], descriptions: dict[str, str],
-                 margins: dict[str, str] | None = None) -> str:
-    """Aligned table; a check (a key of ``margins``) shows PASS/FAIL with its margin's value."""
+                 margins: dict[str, str] | None = None, pinned: Iterable[str] = (), width: int = 100,
+                 wide: bool = False) -> str:
+    """Aligned table within ``width`` columns (descriptions wrapped; ``wide``: one line each).
+
+    A check (a key of ``margins``) shows PASS/FAIL with its margin's value in the margin's
+    unit; a pinned computed node is marked ``[pinned]``.
+    """
+    pinned = set(pinned)
     values = {n: (v, u) for n, v, u in rows}
     margins = {c: m for c, m in (margins or {}).items() if c in values and m in values}
     margins_shown = set(margins.values())
@@ -93,21 +115,33 @@ def values_table(rows: list[tuple[str, Any, str | None]], descriptions: dict[str
         if n in margins_shown:
             continue
         note = descriptions.get(n, "")
-        margin = values.get(margins[n]) if n in margins else None
-        if margin is not None:
-            mv, mu = margin
-            note = f"margin {fmt_value(mv)} {fmt_unit(mu)}".rstrip() + f"  {note}"
+        if n in margins:
+            mv, mu = values[margins[n]]
+            note = f"margin {fmt_value(mv)} {fmt_unit(mu)}".rstrip() + f"; {note}"
+        if n in pinned:
+            note = f"[pinned] {note}"
         cells.append((n, fmt_value(v), fmt_unit(u), note))
     wn = max((len(c[0]) for c in cells), default=4)
     wv = max((len(c[1]) for c in cells if len(c[1]) <= 24), default=5)
     wu = max((len(c[2]) for c in cells), default=4)
+    indent = wn + wv + wu + 6
+    room = width - indent
     lines = []
     for n, v, u, d in cells:
         if len(v) > 24:  # a data node's summary: on its own line, not widening the table
-            lines.append(f"{n:<{wn}}  {'':>{wv}}  {u:<{wu}}  {d}".rstrip())
-            lines.append(f"    {v}")
-        else:
-            lines.append(f"{n:<{wn}}  {v:>{wv}}  {u:<{wu}}  {d}".rstrip())
+            lines.append(f"{n:<{wn}}  {'':>{wv}}  {u:<{wu}}".rstrip())
+            lines.extend(textwrap.wrap(v, width - 4, initial_indent="    ", subsequent_indent="    "))
+            continue
+        head = f"{n:<{wn}}  {v:>{wv}}  {u:<{wu}}  "
+        if wide or not d:
+            lines.append((head + d).rstrip())
+        elif room >= 24:
+            wrapped = textwrap.wrap(d, room) or [""]
+            lines.append(head + wrapped[0])
+            lines.extend(" " * indent + more for more in wrapped[1:])
+        else:  # a narrow terminal: the description under the row
+            lines.append(head.rstrip())
+            lines.extend(textwrap.wrap(d, width - 4, initial_indent="    ", subsequent_indent="    "))
     return "\n".join(lines)
 
 

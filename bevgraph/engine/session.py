@@ -57,20 +57,48 @@ class Session:
         self._seconds: dict[str, float] = {}
 
     # -- values in
-    def assign(self, name: str, raw: Any, origin: str) -> None:
-        """Give a node a value (parsed and validated); forget what depended on it."""
+    def parse(self, name: str, raw: Any) -> tuple[str, Any]:
+        """(canonical name, validated value) of a value for a node; nothing is changed yet."""
         canonical = self.graph.resolve(name)
         node = self.graph.nodes[canonical]
+        if node.margin is not None or node.requirement is not None:
+            kind, source = ("check", node.margin) if node.margin is not None else ("margin", ", ".join(node.deps))
+            raise InputError(f"{canonical} is a requirement {kind}, computed from {source}: it cannot be set; "
+                             f"change the inputs it depends on")
         if node.is_input:
-            value = node.parse(raw)
-        elif node.unit is not None and not isinstance(raw, (bool, np.bool_)):
-            value = self._pin(node, raw)
-        elif isinstance(raw, str) and raw.strip().lower() in ("true", "false"):  # a pinned check
-            value = raw.strip().lower() == "true"
-        else:
-            value = raw
-        self._given[canonical] = (value, origin)
-        self._forget(canonical)
+            return canonical, node.parse(raw)
+        if node.unit is not None and not isinstance(raw, (bool, np.bool_)):
+            return canonical, self._pin(node, raw)
+        if isinstance(raw, str):
+            text = raw.strip().lower()
+            if text in ("true", "false"):  # a pinned flag
+                return canonical, text == "true"
+            raise InputError(f"{canonical} is computed data and cannot be set from text ({raw!r}); "
+                             f"set what it is computed from: {', '.join(node.deps)}")
+        return canonical, raw  # the library may pin a data node with an object of its kind
+
+    def assign(self, name: str, raw: Any, origin: str) -> None:
+        """Give a node a value (parsed and validated); forget what depended on it."""
+        self.assign_many({name: raw}, origin)
+
+    def assign_many(self, values: dict[str, Any], origin: str) -> None:
+        """Give several nodes values, all or nothing: every value is validated before any changes,
+        and one node given twice (under two spellings) is refused."""
+        parsed: dict[str, Any] = {}
+        spelled: dict[str, str] = {}
+        for name, raw in values.items():
+            canonical, value = self.parse(name, raw)
+            if canonical in parsed:
+                raise InputError(f"{canonical} is given twice (as {spelled[canonical]!r} and {name!r})")
+            parsed[canonical], spelled[canonical] = value, name
+        for canonical, value in parsed.items():
+            self._given[canonical] = (value, origin)
+            self._forget(canonical)
+
+    def pinned(self, name: str) -> bool:
+        """Whether a computed node was set by hand (its formula is bypassed)."""
+        canonical = self.graph.resolve(name)
+        return canonical in self._given and not self.graph.nodes[canonical].is_input
 
     @staticmethod
     def _pin(node: Node, raw: Any) -> float:

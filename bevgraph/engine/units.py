@@ -5,7 +5,7 @@ floats and arrays (OpenMDAO style), so no pint arithmetic runs inside the physic
 """
 from __future__ import annotations
 
-import math
+import re
 from functools import lru_cache
 from typing import Iterable
 
@@ -23,7 +23,7 @@ def _registry() -> pint.UnitRegistry:
 ureg = _registry()
 Quantity = ureg.Quantity
 
-_DISPLAY: list[tuple[str, str]] = [("**2", "²"), ("**3", "³"), ("**4", "⁴"), ("*", "·")]
+_DISPLAY: list[tuple[str, str]] = [("**2", "²"), ("**3", "³"), ("**4", "⁴"), ("*", "·"), ("percent", "%")]
 
 
 def define_units(definitions: Iterable[tuple[str, str | None]]) -> None:
@@ -64,35 +64,55 @@ def same_dimension(a: str, b: str) -> bool:
     return parse_unit(a).dimensionality == parse_unit(b).dimensionality
 
 
+_VALUE = re.compile(r"^\s*([-+]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf(?:inity)?|nan))\s*(.*?)\s*$", re.I)
+
+
 def parse_quantity(text: str | float | int, unit: str) -> float:
     """Parse ``'40kWh'``, ``'40 kWh'``, ``'40000 Wh'`` or ``2`` into a float in ``unit``.
 
-    A bare number is taken as already in ``unit``. Raises UnitError for a wrong dimension or
-    an unreadable value; NaN is refused here, ranges are checked by the caller.
+    A value is one number and at most one unit; a bare number is taken as already in ``unit``.
+    Anything else (``'40 5kWh'``, ``'30 kWh 2'``, ``'Wh/100km'``, which pint would read as
+    products) is a UnitError, as is a wrong dimension. NaN and infinity come back as they are:
+    the caller's range check refuses them.
     """
     if isinstance(text, bool):
         raise UnitError(f"expected a number in {fmt_unit(unit)}, got {text!r}")
     if isinstance(text, (int, float)):
-        value = float(text)
-    else:
-        raw = str(text).strip()
-        try:
-            value = float(raw)
-        except ValueError:
-            try:
-                q = Quantity(raw)
-            except Exception:  # pint raises many types for garbage; all mean "unreadable"
-                raise UnitError(f"cannot read {raw!r} as a quantity in {fmt_unit(unit)}") from None
-            if not isinstance(q, pint.Quantity):
-                value = float(q)
-            else:
-                got = str(q.units)
-                if not same_dimension(got, unit):
-                    raise UnitError(f"{raw!r} is in {q.units:~P}, which is not convertible to {fmt_unit(unit) or 'a pure number'}")
-                value = float(q.to(parse_unit(unit)).magnitude)
-    if math.isnan(value):
-        raise UnitError("NaN is not a value")
-    return value
+        return float(text)
+    raw = str(text).strip()
+    match = _VALUE.match(raw)
+    if not match:
+        raise UnitError(f"cannot read {raw!r} as one number and a unit in {fmt_unit(unit) or 'a pure number'}")
+    value, unit_text = float(match.group(1)), match.group(2)
+    if not unit_text:
+        return value
+    units = _pure_unit(unit_text)
+    if units is None:
+        raise UnitError(f"{raw!r} is not one number and a unit (a value is one number and at most one unit, "
+                        f"e.g. '40 kWh')")
+    if units.dimensionality != parse_unit(unit).dimensionality:
+        shown = f"{Quantity(1, units).units:~P}"
+        raise UnitError(f"{raw!r} is in {shown}, which is not convertible to {fmt_unit(unit) or 'a pure number'}")
+    return float(Quantity(value, units).to(parse_unit(unit)).magnitude)
+
+
+def is_unit(text: str) -> bool:
+    """Whether ``text`` is one unit expression (``kWh``, ``N*s/m``), not a product with numbers."""
+    return bool(text.strip()) and _pure_unit(text.strip()) is not None
+
+
+@lru_cache(maxsize=None)
+def _pure_unit(text: str) -> pint.Unit | None:
+    """The unit ``text`` names, or None when it is not a unit expression of magnitude 1."""
+    if text[0] in "0123456789.+-:,;=":
+        return None
+    try:
+        q = ureg.parse_expression(text)
+    except Exception:  # pint raises many types for garbage; all mean "not a unit"
+        return None
+    if not isinstance(q, pint.Quantity) or q.magnitude != 1:
+        return None
+    return q.units
 
 
 @lru_cache(maxsize=None)

@@ -15,6 +15,7 @@ from decimal import Decimal, InvalidOperation
 from typing import Any, Iterable, Iterator
 
 from ..engine.errors import InputError
+from ..engine.units import is_unit
 from ..engine.model import Model
 
 MAX_AXIS_VALUES = 10_000
@@ -52,6 +53,8 @@ def range_values(text: str, where: str = "range") -> list[str]:
     if len(units) > 1:
         raise InputError(f"{where}: the range {text!r} mixes units {', '.join(sorted(units))}; give one unit at the end")
     unit = units.pop() if units else ""
+    if unit and not is_unit(unit):
+        raise InputError(f"{where}: {unit!r} in the range {text!r} is not a unit; give START..STOP:STEP[UNIT], e.g. 30..120:10kWh")
     start, stop, step = (_decimal(t, where) for t in (start_t, stop_t, step_t))
     if step == 0:
         raise InputError(f"{where}: the range {text!r} has a zero step")

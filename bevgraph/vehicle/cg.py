@@ -88,8 +88,9 @@ def cg_height_whole_vehicle(load_moment_y, unsprung_mass, tyre_diameter, mass):
     return (load_moment_y + unsprung_mass * tyre_diameter / 2) / mass
 
 
-@node("", eq="min(x − x_min, x_max − x), x = a / L101",
+@node("percent", inputs={"cg_ratio": "percent", "cg_ratio_min": "percent", "cg_ratio_max": "percent"},
+      eq="min(x − x_min, x_max − x), x = a / L101",
       requirement=requires("cg_ok", ">= 0", "CG between 45 % and 55 % of the wheelbase behind the front axle."))
 def cg_margin(cg_ratio, cg_ratio_min, cg_ratio_max):
-    """Distance of the CG ratio inside the 45-55 % band (negative: outside)."""
+    """Distance of the CG ratio inside the 45-55 % band [% of the wheelbase] (negative: outside)."""
     return min(cg_ratio - cg_ratio_min, cg_ratio_max - cg_ratio)

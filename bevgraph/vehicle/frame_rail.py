@@ -218,7 +218,7 @@ def rail_stress_margin(rail_stress_limit, rail_stress):
     return rail_stress_limit - rail_stress
 
 
-@node("mm", inputs={"rail_deflection_limit": "mm", "rail_deflection": "mm"}, eq="δ_lim − δ",
+@node("m", inputs={"rail_deflection_limit": "m", "rail_deflection": "m"}, eq="δ_lim − δ",
       requirement=requires("rail_deflection_ok", "> 0", "Frame-rail deflection below the limit."))
 def rail_deflection_margin(rail_deflection_limit, rail_deflection):
     """How far the rail deflection is below its limit."""

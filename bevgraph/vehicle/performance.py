@@ -147,22 +147,22 @@ def energy_per_km(range_run):
     return range_run.energy_per_km
 
 
-@node("", name="slope_margin", profile="legacy", inputs={"slope_speed": "m/s"},
-      eq="1 − |v − v_ref| / 1 mm/s at 1000 s",
+@node("percent", name="slope_margin", profile="legacy", inputs={"slope_speed": "m/s"},
+      eq="100 % · (1 − |v − v_ref| / 1 mm/s) at 1000 s",
       requirement=requires("slope_ok", "> 0", "Legacy slope test: the PI driver converged to 30 km/h "
                            "(practically always true: no g in the grade force)."))
 def slope_margin_speed_error(slope_run, slope_speed):
-    """Legacy pass test as a margin: how far the final speed error is inside the 1 mm/s tolerance."""
-    return 1.0 - abs(slope_run.error) / 1e-3
+    """Legacy pass test as a margin [% of the 1 mm/s tolerance]: how far the final speed error is inside it."""
+    return 100.0 * (1.0 - abs(slope_run.error) / 1e-3)
 
 
-@node("", name="slope_margin", profile="corrected",
-      eq="min(traction margin / traction limit, torque margin / torque limit)",
+@node("percent", name="slope_margin", profile="corrected",
+      eq="100 % · min(traction margin / traction limit, torque margin / torque limit)",
       requirement=requires("slope_ok", ">= 0", "Climbs a 12 % grade at 30 km/h in steady state."))
 def slope_margin_relative(slope_run):
-    """Relative margin of the grade check: the tighter of traction and continuous torque."""
-    return min(slope_run.traction_margin / slope_run.traction_limit if slope_run.traction_limit > 0 else -math.inf,
-               slope_run.torque_margin / slope_run.torque_limit if slope_run.torque_limit > 0 else -math.inf)
+    """Relative margin of the grade check [% of the limit]: the tighter of traction and continuous torque."""
+    return 100.0 * min(slope_run.traction_margin / slope_run.traction_limit if slope_run.traction_limit > 0 else -math.inf,
+                       slope_run.torque_margin / slope_run.torque_limit if slope_run.torque_limit > 0 else -math.inf)
 
 
 @node("m/s", eq="v − v_ref at the last logged step", profile="legacy")

@@ -108,19 +108,19 @@ def quarter_car_resonance(corner_mass, spring_rate, damper_rate, motion_ratio):
     return omega_n * _resonance_ratio(zeta) / (2 * math.pi), zeta
 
 
-@node("", profile="corrected", inputs={
+@node("percent", profile="corrected", inputs={
     "corner_sprung_mass_front": "kg", "corner_sprung_mass_rear": "kg", "spring_rate_front": "N/m",
     "spring_rate_rear": "N/m", "damping_front": "N*s/m", "damping_rear": "N*s/m",
     "ride_frequency_front": "Hz", "ride_frequency_rear": "Hz"},
-    eq="tol − max |f_res / f_target − 1|, |ζ / ζ_target − 1|",
+    eq="100 % · (tol − max |f_res / f_target − 1|, |ζ / ζ_target − 1|)",
     requirement=requires("ride_frequency_ok", ">= 0", "Ride frequency 1.2 Hz front, 1.44 Hz rear, damping at 30 % of critical."))
 def ride_frequency_margin(corner_sprung_mass_front, corner_sprung_mass_rear, spring_rate_front, spring_rate_rear,
                           damping_front, damping_rear, ride_frequency_front, ride_frequency_rear, damping_ratio,
                           motion_ratio, ride_frequency_tolerance):
-    """How well the fitted springs and dampers (possibly set by hand) meet the ride targets."""
+    """How well the fitted springs and dampers (possibly set by hand) meet the ride targets [% of the targets]."""
     worst = 0.0
     for mass, k, c, target in ((corner_sprung_mass_front, spring_rate_front, damping_front, ride_frequency_front),
                                (corner_sprung_mass_rear, spring_rate_rear, damping_rear, ride_frequency_rear)):
         f, zeta = quarter_car_resonance(mass, k, c, motion_ratio)
         worst = max(worst, abs(f / target - 1), abs(zeta / damping_ratio - 1) if damping_ratio > 0 else 0.0)
-    return ride_frequency_tolerance - worst
+    return 100.0 * (ride_frequency_tolerance - worst)

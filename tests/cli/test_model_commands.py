@@ -45,7 +45,7 @@ def test_set_with_units_and_aliases(cli):
 @pytest.mark.parametrize("args, message", [
     (("eval", "proffit"), "unknown node 'proffit' (did you mean 'profit'?)"),
     (("eval", "--set", "battery_capacity=40kg"), "battery_capacity: '40kg' is in kg, which is not convertible to kWh"),
-    (("eval", "--set", "battery_capacity=nan"), "NaN"),
+    (("eval", "--set", "battery_capacity=nan"), "nan is not a finite value"),
     (("eval", "--set", "battery_capacity=-3kWh"), "out of range"),
     (("eval", "--set", "battery_capacity"), "--set needs NAME=VALUE"),
     (("eval", "--set", "configuration=RWD3"), "not one of FWD1, FWD2, RWD1, RWD2, AWD2, AWD4"),
@@ -75,7 +75,7 @@ def test_bad_model_file(cli, tmp_path):
 def test_explain_profit_shows_the_chain(cli):
     code, out, err = cli("explain", "profit", "--model", FINAL, "--profile", "legacy")
     assert code == 0, err
-    for piece in ("profit = 1.934149e+09 $  [computed] Π = (p − cost) · D", "cost = 44,418.59 $",
+    for piece in ("profit = 1,934,148,982 $  [computed] Π = (p − cost) · D", "cost = 44,418.59 $",
                   "battery_capacity = 40 kWh  [aue881_final.toml]", "rail_thickness = 1 mm  [aue881_final.toml]",
                   "motor = A  [aue881_final.toml]", "rear_axle_motors_char_compare [legacy]", "(shown above)",
                   "electronics_cost = 3,000 $  [default]"):

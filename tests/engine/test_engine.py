@@ -126,8 +126,12 @@ def test_wrong_units_and_ranges(toy):
     s = Session(Graph(toy, "legacy"))
     with pytest.raises(UnitError, match="kg.*not convertible to kWh"):
         s.assign("capacity", "40kg", "--set")
-    with pytest.raises(UnitError, match="NaN"):
-        s.assign("capacity", "nan", "--set")
+    for bad in ("nan", "inf", float("nan"), float("-inf")):  # one class for every non-finite value
+        with pytest.raises(InputError, match="not a finite value"):
+            s.assign("capacity", bad, "--set")
+    for bad in ("40 5kWh", "30 kWh 2", "40 kWh/100km", "40*kWh"):  # a value is one number and one unit
+        with pytest.raises(UnitError, match="one number and"):
+            s.assign("capacity", bad, "--set")
     with pytest.raises(InputError, match="out of range"):
         s.assign("capacity", "0.5 kWh", "--set")
     with pytest.raises(InputError, match="not one of FWD, RWD"):
