@@ -5,7 +5,6 @@ The drivers import lazily, so ``bevgraph eval`` does not pay for pandas or Dask.
 from __future__ import annotations
 
 import contextlib
-import csv
 import signal
 from pathlib import Path
 
@@ -14,7 +13,7 @@ import click
 from ..engine.cache import default_cache_dir
 from ..engine.report import fmt_value
 from ..engine.units import fmt_unit
-from .options import model_options, no_cache_option, open_model, parse_sets
+from .options import model_options, no_cache_option, open_model, parse_sets, plural, terminal_width, wrap
 
 _sets = parse_sets
 
@@ -59,7 +58,8 @@ def register(group: click.Group) -> None:
     @click.option("--grid", "grids", multiple=True, metavar="NAME=VALUES",
                   help="Sweep an input: a list RWD1,RWD2 or a range 30..120:10kWh (repeatable; replaces the "
                        "model file's [sweep] entry of the same name).")
-    @click.option("--out", type=click.Path(dir_okay=False), help="Results CSV [default: MODEL-PROFILE-sweep.csv].")
+    @click.option("--out", type=click.Path(dir_okay=False),
+                  help="Results table, .csv or .parquet (units in its metadata) [default: MODEL-PROFILE-sweep.csv].")
     @click.option("--resume", is_flag=True, help="Skip the designs already in --out and add the rest.")
     @click.option("--overwrite", is_flag=True, help="Replace an existing --out.")
     @click.option("--skip-infeasible", is_flag=True,
@@ -83,24 +83,30 @@ def register(group: click.Group) -> None:
                 result = run_sweep(m, job, axes, out, workers=workers or default_workers(), scheduler=scheduler,
                                    resume=resume, overwrite=overwrite)
         except KeyboardInterrupt:
-            done = max(0, out.read_bytes().count(b"\n") - 1) if out.is_file() else 0
-            click.echo(f"bevgraph: interrupted: {done} of {grid_size(axes)} designs are in {out}; "
+            written = out if out.suffix.lower() == ".csv" else out.with_name(f".{out.name}.csv")
+            done = max(0, written.read_bytes().count(b"\n") - 1) if written.is_file() else 0
+            click.echo(f"bevgraph: interrupted: {done} of {plural(grid_size(axes), 'design')} are in {written}; "
                        f"the same command with --resume finishes it", err=True)
             raise SystemExit(130) from None
-        with open(out, newline="") as fh:
-            feasible = sum(row["feasible"] == "True" for row in csv.DictReader(fh))
-        click.echo(f"sweep: {result.total} designs in {out} ({result.computed} evaluated now in "
-                   f"{result.seconds:.1f} s); {feasible} feasible")
+        from ..explore.recorder import read_results
+
+        table = read_results(result.path)
+        feasible = int((table["feasible"] == True).sum())  # noqa: E712 (pandas element-wise)
+        errors = int((table["error"] != "").sum())
+        click.echo(f"sweep: {plural(result.total, 'design')} in {result.path} ({result.computed} evaluated now in "
+                   f"{result.seconds:.1f} s); {feasible} feasible"
+                   + (f"; {plural(errors, 'design')} failed with an error (see the error column)" if errors else ""))
         if top:
-            _print_summary(out, top, None)
+            _print_summary(result.path, top, None)
 
     @group.command()
     @click.argument("results", type=click.Path(dir_okay=False))
     @click.option("--top", type=click.IntRange(min=1), default=5, show_default=True, help="How many best designs to list.")
     @click.option("--by", "by", multiple=True, help="Group by this column (repeatable; default: configuration, motor).")
-    def summary(results, top, by):
+    @click.option("--wide", is_flag=True, help="Show every column, however wide.")
+    def summary(results, top, by, wide):
         """The best feasible designs of a sweep, overall and per configuration and motor."""
-        _print_summary(Path(results), top, list(by) or None)
+        _print_summary(Path(results), top, list(by) or None, wide)
 
     @group.command("size-rail")
     @model_options(set_help="Set an input for every design (repeatable).")
@@ -251,7 +257,7 @@ def _table(m, columns, rows) -> str:
 
     cols = [c for c in columns if c in rows[0]]
     units = {c: m.unit(c) for c in cols if c in m.graph.nodes}
-    return text_table([label(c, units) for c in cols], [[r[c] for c in cols] for r in rows])
+    return text_table([label(c, units) for c in cols], [[r[c] for c in cols] for r in rows], terminal_width())
 
 
 def _read(path: Path):
@@ -260,10 +266,12 @@ def _read(path: Path):
     return read_results(path)
 
 
-def _print_summary(path: Path, top: int, by):
+def _print_summary(path: Path, top: int, by, wide: bool = False):
     from ..explore.recorder import read_meta
     from ..explore.summary import summarize
 
-    click.echo(summarize(_read(path), read_meta(path), top=top, by=by))
+    width = None if wide else terminal_width()
+    for line in summarize(_read(path), read_meta(path), top=top, by=by, width=width).splitlines():
+        click.echo(line if wide or line.startswith(("-", " ")) or len(line) <= width else wrap(line, width))
 
 

@@ -19,6 +19,7 @@ from .errors import ModelFileError
 from .graph import closest
 
 RESERVED_TABLES = ("model", "sweep")
+MODEL_KEYS = ("name", "description", "profile", "outputs", "diff_outputs", "not_checked")
 
 
 @dataclass
@@ -42,6 +43,10 @@ def read_toml(path: Path) -> dict[str, Any]:
         raise ModelFileError(f"model file not found: {path}") from None
     except tomllib.TOMLDecodeError as exc:
         raise ModelFileError(f"{path}: not valid TOML ({exc})") from None
+    except UnicodeDecodeError:
+        raise ModelFileError(f"{path}: not a text (UTF-8) file; a model file is TOML") from None
+    except IsADirectoryError:
+        raise ModelFileError(f"{path} is a folder, not a model file") from None
     except OSError as exc:
         raise ModelFileError(f"cannot read {path}: {exc.strerror}") from None
 
@@ -49,9 +54,20 @@ def read_toml(path: Path) -> dict[str, Any]:
 def read_model_file(path: str | Path) -> ModelFile:
     path = Path(path)
     doc = read_toml(path)
+    if not doc:
+        raise ModelFileError(f"{path}: the file is empty; a model file has a [model] table and tables of values")
     head = doc.get("model", {})
     if not isinstance(head, dict):
         raise ModelFileError(f"{path}: [model] must be a table")
+    for key in head:
+        if key not in MODEL_KEYS:
+            raise ModelFileError(f"{path}: unknown key {key!r} in [model]{closest(key, MODEL_KEYS)}; "
+                                 f"[model] takes {', '.join(MODEL_KEYS)}")
+    for key in ("name", "description", "profile"):
+        if key in head and not isinstance(head[key], str):
+            raise ModelFileError(f"{path}: [model] {key} must be text, got {head[key]!r}")
+    if not isinstance(doc.get("sweep", {}), dict):
+        raise ModelFileError(f"{path}: [sweep] must be a table")
     values: dict[str, Any] = {}
     for table, content in doc.items():
         if table in RESERVED_TABLES:

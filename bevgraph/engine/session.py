@@ -95,6 +95,11 @@ class Session:
             self._given[canonical] = (value, origin)
             self._forget(canonical)
 
+    def origin_of_given(self, name: str) -> str | None:
+        """Where a value given to the node came from (``--set``, a model file ...), None if not given."""
+        given = self._given.get(self.graph.resolve(name))
+        return None if given is None else given[1]
+
     def pinned(self, name: str) -> bool:
         """Whether a computed node was set by hand (its formula is bypassed)."""
         canonical = self.graph.resolve(name)

@@ -135,10 +135,18 @@ def build_axes(model: Model, options: Iterable[str] = ()) -> list[Axis]:
     for name, raw in model.spec.sweep.items():
         axis = make_axis(model, name, table_values(name, raw, f"{where} [sweep]"), f"{where} [sweep]")
         axes[axis.name] = axis
+    from_grid: dict[str, str] = {}
     for option in options:
         name, texts = parse_grid_option(option)
         axis = make_axis(model, name, texts, f"--grid {name}")
+        if axis.name in from_grid:
+            raise InputError(f"--grid {name}: {axis.name} is swept twice (--grid {from_grid[axis.name]}=... too); "
+                             f"give its values in one --grid")
+        from_grid[axis.name] = name
         axes[axis.name] = axis
+    fixed = [n for n in axes if model.session.origin_of_given(n) == "--set"]
+    if fixed:
+        raise InputError(f"--set {fixed[0]} fixes a swept input; drop the --set or the --grid/[sweep] entry of {fixed[0]}")
     if not axes:
         raise InputError(f"nothing to sweep: {where} has no [sweep] table; give --grid NAME=VALUES")
     size = grid_size(axes.values())

@@ -1,4 +1,4 @@
-"""Results tables written as they go: a CSV of one row per design plus a JSON sidecar.
+"""Results tables written as they go: a CSV (or Parquet) of one row per design plus a JSON sidecar.
 
 ``RESULTS.csv`` has the columns ``design`` (the index in grid order), the swept inputs, the
 outputs and the status columns; floats are written with ``repr`` (they read back bit for
@@ -6,6 +6,11 @@ bit), booleans as True/False, values not computed as empty cells. ``RESULTS.csv.
 describes the run (model, profile, grid, units, columns); ``--resume`` checks it matches.
 Rows are appended and flushed batch by batch; when every design is in, the file is rewritten
 in design order, so a resumed or a parallel run ends with the same bytes as a serial one.
+
+``RESULTS.parquet`` is written the same way through a staging CSV beside it
+(``.RESULTS.parquet.csv``, what ``--resume`` continues); when the table is complete it becomes
+Parquet, with the sidecar in its schema metadata (``bevgraph``) and every column's unit in its
+field metadata (``unit``), and the staging file is removed.
 """
 from __future__ import annotations
 
@@ -63,8 +68,10 @@ class CsvRecorder:
         self.meta = {**meta, "columns": columns}
         self.done: set[int] = set()
         if self.path.suffix.lower() != ".csv":
-            raise InputError(f"--out {self.path}: results are written as CSV; give a .csv file")
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+            raise InputError(f"--out {self.path}: give a .csv or .parquet file")
+        if resume and overwrite:
+            raise InputError("--resume and --overwrite contradict each other: give one of them")
+        check_writable(self.path)
         self._lock = _lock(self.path)
         try:
             if resume and self.path.exists():
@@ -80,6 +87,11 @@ class CsvRecorder:
             self._lock.close()
             raise
         self._writer = csv.DictWriter(self._fh, columns, extrasaction="raise")
+
+    @property
+    def output(self) -> Path:
+        """The file the table ends up in."""
+        return self.path
 
     def _resume(self) -> None:
         old = read_meta(self.path)
@@ -137,6 +149,73 @@ class CsvRecorder:
         return complete
 
 
+def check_writable(path: Path, option: str = "--out") -> None:
+    """Fail now, not after a long run, when ``path`` cannot be written: its folder must exist
+    and be writable, and the path must not be a folder."""
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(f"{option} {path}: the folder {folder} does not exist")
+    if path.is_dir():
+        raise InputError(f"{option} {path} is a folder; give a file name")
+    if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise InputError(f"{option} {path}: cannot write there (permission denied)")
+
+
+class ParquetRecorder(CsvRecorder):
+    """A CsvRecorder on a staging CSV that becomes ``path`` (Parquet, units in its metadata)
+    when every design is in."""
+
+    def __init__(self, path: str | Path, columns: list[str], meta: dict[str, Any], *,
+                 resume: bool = False, overwrite: bool = False):
+        self.target = Path(path)
+        staging = self.target.with_name(f".{self.target.name}.csv")
+        check_writable(self.target)
+        if resume and self.target.exists() and not staging.exists():  # a finished table: continue it as CSV
+            _write_atomic(meta_path(staging), json.dumps(read_meta(self.target), indent=1))
+            read_results(self.target).to_csv(staging, index=False)
+        elif self.target.exists() and not resume and not overwrite:
+            raise InputError(f"{self.target} exists: pass --resume to continue it or --overwrite to start again")
+        super().__init__(staging, columns, meta, resume=resume, overwrite=overwrite)
+
+    @property
+    def output(self) -> Path:
+        return self.target
+
+    def _finish(self, total: int | None) -> bool:
+        complete = super()._finish(total)
+        if complete:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+
+            table = pa.Table.from_pandas(read_results(self.path), preserve_index=False)
+            units = self.meta.get("units", {})
+            fields = [f.with_metadata({"unit": units[f.name]}) if units.get(f.name) else f for f in table.schema]
+            schema = pa.schema(fields, metadata={"bevgraph": json.dumps(self.meta)})
+            tmp = self.target.with_name(f".{self.target.name}.{os.getpid()}.tmp")
+            pq.write_table(table.cast(schema), tmp)
+            os.replace(tmp, self.target)
+            _write_atomic(meta_path(self.target), json.dumps(self.meta, indent=1))
+            self.path.unlink()
+            meta_path(self.path).unlink(missing_ok=True)
+            self.path.with_name(f".{self.path.name}.lock").unlink(missing_ok=True)
+        return complete
+
+
+def open_recorder(path: str | Path, columns: list[str], meta: dict[str, Any], *, resume: bool = False,
+                  overwrite: bool = False) -> CsvRecorder:
+    """The recorder for ``path``'s format: ``.csv`` or ``.parquet``."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".parquet":
+        try:
+            import pyarrow  # noqa: F401
+        except ImportError:
+            raise InputError("--out *.parquet needs pyarrow: pip install 'bevgraph[explore]'") from None
+        return ParquetRecorder(path, columns, meta, resume=resume, overwrite=overwrite)
+    if suffix != ".csv":
+        raise InputError(f"--out {path}: give a .csv or .parquet file")
+    return CsvRecorder(path, columns, meta, resume=resume, overwrite=overwrite)
+
+
 def read_results(path: str | Path):
     """A results CSV as a pandas DataFrame (check columns as booleans, blanks as NaN)."""
     import pandas as pd
@@ -145,8 +224,13 @@ def read_results(path: str | Path):
     if not path.is_file():
         raise InputError(f"results file not found: {path}")
     try:
-        frame = pd.read_csv(path, keep_default_na=False, na_values=["", "nan"], low_memory=False)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        if path.suffix.lower() == ".parquet":
+            frame = pd.read_parquet(path)
+        else:
+            frame = pd.read_csv(path, keep_default_na=False, na_values=["", "nan"], low_memory=False)
+    except ImportError:
+        raise InputError(f"reading {path} needs pyarrow: pip install 'bevgraph[explore]'") from None
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, OSError, ValueError) as exc:
         raise InputError(f"cannot read {path} as a results table: {exc}") from None
     if "design" not in frame.columns:
         raise InputError(f"{path} is not a bevgraph results table (no 'design' column)")

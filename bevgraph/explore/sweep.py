@@ -20,7 +20,7 @@ from ..engine.model import Model
 from . import evaluation, executors
 from .progress import Progress
 from .grid import Axis, designs, grid_size
-from .recorder import CsvRecorder
+from .recorder import open_recorder
 
 MAX_BATCH = 32  # designs per batch, at most
 BATCHES_PER_WORKER = 16  # enough batches to balance the load at the end and show progress
@@ -86,6 +86,7 @@ def describe(model: Model, job: evaluation.Job, axes: list[Axis], evaluator_colu
     return {"bevgraph": version, "model": model.name, "model_digest": digest, "profile": model.profile,
             "sets": dict(job.sets), "grid": {a.name: list(a.values) for a in axes},
             "inputs": [a.name for a in axes], "units": units, "skip_infeasible": job.skip_infeasible,
+            "checks": [c for c in evaluator_columns if model.graph.nodes.get(c) is not None and model.graph.is_check(c)],
             "designs": grid_size(axes)}
 
 
@@ -98,7 +99,7 @@ def run_sweep(model: Model, job: evaluation.Job, axes: list[Axis], out: str | Pa
     evaluator = evaluation.DesignEvaluator(model, job.skip_infeasible)
     columns = evaluator.columns([a.name for a in axes])
     with executors.open_executor(workers, scheduler) as executor:  # a cluster that is not there fails before any file
-        recorder = CsvRecorder(out, columns, describe(model, job, axes, columns), resume=resume, overwrite=overwrite)
+        recorder = open_recorder(out, columns, describe(model, job, axes, columns), resume=resume, overwrite=overwrite)
         total = grid_size(axes)
         todo = [(i, v) for i, v in designs(axes) if i not in recorder.done]
         progress = Progress(len(todo), "sweep", progress_stream)
@@ -111,4 +112,4 @@ def run_sweep(model: Model, job: evaluation.Job, axes: list[Axis], out: str | Pa
         finally:
             progress.close()
             complete = recorder.close(total)
-    return SweepRun(recorder.path, total, len(todo), complete, progress.elapsed)
+    return SweepRun(recorder.output, total, len(todo), complete, progress.elapsed)

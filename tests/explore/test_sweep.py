@@ -180,10 +180,11 @@ def test_summary_lists_the_best_feasible_designs(legacy_table, cli):
     good = t[t["feasible"]].sort_values("profit", ascending=False)
     lines = out.splitlines()
     assert lines[0].startswith(f"36 designs: {len(good)} feasible")
-    top = lines[lines.index("best 3 feasible designs by profit") + 3].split()
+    assert lines[1].startswith("feasible: passes the 5 requirement checks of the legacy profile (rail_stress_ok,")
+    top = lines[lines.index("best 3 feasible designs by profit") + 4].split()  # names, units, rule
     assert top[:5] == [str(good.iloc[0]["design"]), "RWD2", "A", "40", "2"]  # the legacy optimum of the sub-grid
     assert "best feasible design per configuration and motor" in out
-    per_cfg = out[out.index("best feasible design per configuration\n"):].splitlines()[3:6]
+    per_cfg = out[out.index("best feasible design per configuration\n"):].splitlines()[4:7]
     assert sorted(line.split()[1] for line in per_cfg) == ["AWD2", "FWD1", "RWD2"]
 
 
