@@ -13,6 +13,7 @@ import click
 from ..engine.cache import default_cache_dir
 from ..engine.report import fmt_value
 from ..engine.units import fmt_unit
+from ..explore.recorder import check_writable
 from .options import model_options, no_cache_option, open_model, parse_sets, plural, terminal_width, wrap
 
 _sets = parse_sets
@@ -121,6 +122,8 @@ def register(group: click.Group) -> None:
         from ..explore.rail_sizing import minimum_mass_section, search, space_from_options
 
         m = _model(model, profile, sets)
+        if out:
+            check_writable(Path(out))  # before the search, not after it
         space = space_from_options(width, aspect, thickness)
         result = search(m, space, listed=top)
         stress_lim, defl_lim = m["rail_stress_limit"], m["rail_deflection_limit"]
@@ -173,7 +176,11 @@ def register(group: click.Group) -> None:
         from ..explore.executors import default_workers
         from ..explore.optimize import make_space, optimize as run_optimize
 
-        m = _model(model, profile, sets)
+        # ranked by the corrected profile's checks unless a profile is asked for: the legacy study
+        # computed only five checks, and its 1 s placeholder makes cars that never reach 100 km/h look fast
+        m = _model(model, profile or "corrected", sets)
+        if out:
+            check_writable(Path(out))
         split = lambda items: [v for item in items for v in item.split(",") if v.strip()]  # noqa: E731
         space = make_space(m, split(configurations), split(motors) or ["A", "B", "C"], battery, drive_ratio,
                            rail_width, rail_aspect, rail_thickness)
@@ -186,8 +193,18 @@ def register(group: click.Group) -> None:
             click.echo("bevgraph: interrupted: the designs evaluated so far are cached; the same command "
                        "picks them up", err=True)
             raise SystemExit(130) from None
-        click.echo(f"optimize {m.name} [{m.profile}] seed {seed}: {len(space.configurations) * len(space.motors)} "
-                   f"combinations, {res.screened} screened + {res.refined} refinement evaluations in {res.seconds:.1f} s")
+        cols = terminal_width()
+        combinations = plural(len(space.configurations) * len(space.motors), "combination")
+        click.echo(f"optimize {m.name} [{m.profile}] seed {seed}: {combinations}, {res.screened} screened + "
+                   f"{res.refined} refinement evaluations in {res.seconds:.1f} s")
+        checks = m.checks()
+        click.echo(wrap(f"feasible: passes the {len(checks)} requirement checks of the {m.profile} profile "
+                        f"({', '.join(checks)})", cols))
+        if m.profile == "legacy":
+            click.echo(wrap("note: the legacy study computed only these checks, some wrongly, and its accel_0_100 is "
+                            "a 1 s placeholder for a car that never reaches 100 km/h; designs with the placeholder "
+                            "are not recommended. Leave out --profile to rank by every requirement (corrected).",
+                            cols))
         click.echo("\nbest feasible design per configuration:")
         rows = [r for r in res.per_configuration.values() if r is not None]
         if rows:
@@ -205,15 +222,22 @@ def register(group: click.Group) -> None:
         leg = res.legacy
         fails = [c for c in m.checks() if leg.get(c) is False]
         verdict = "meets every check" if leg["feasible"] else f"fails {', '.join(fails) or leg['error']}"
-        click.echo(f"\nlegacy final design ({_describe(m, leg)}) under {m.profile}: profit "
-                   f"{_fmt(leg.get('profit'), m.unit('profit'))}, {verdict}")
+        source = Path(model).name if model else m.package.default_model
+        click.echo("")
+        click.echo(wrap(f"legacy final design ({_describe(m, leg)}) under {m.profile} with {source}'s other "
+                        f"settings: profit {_fmt(leg.get('profit'), m.unit('profit'))}, {verdict}", cols))
+        if source != m.package.default_model or m.profile != "legacy":
+            click.echo(wrap(f"(the published profit of that design, 1.934149 × 10⁹ $, is the legacy profile with "
+                            f"{m.package.default_model}'s settings: its rail, component positions, load split, time "
+                            f"step and skidpad; `bevgraph eval --model models/{m.package.default_model} --profile "
+                            f"legacy` reproduces it)", cols))
         if res.best is not None and isinstance(leg.get("profit"), float) and leg["profit"] > 0:
             change = 100 * (res.best["profit"] / leg["profit"] - 1)
             click.echo(f"the best feasible design's profit is {change:+.1f} % against the legacy design's"
                        + ("" if leg["feasible"] else " (which does not meet the requirements)"))
         if out:
             res.rows.to_csv(out, index=False)
-            click.echo(f"wrote {len(res.rows)} evaluated designs to {out}")
+            click.echo(f"wrote {plural(len(res.rows), 'evaluated design')} to {out}")
 
     @group.command()
     @click.argument("results", type=click.Path(dir_okay=False))
@@ -229,6 +253,7 @@ def register(group: click.Group) -> None:
         from ..explore.recorder import read_meta
 
         path = Path(results)
+        check_writable(Path(out))
         written = draw(_read(path), read_meta(path), out, x, y, hue=hue, facet=facet, where=where)
         click.echo(f"wrote {written}")
 

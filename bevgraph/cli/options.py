@@ -52,7 +52,8 @@ def terminal_width() -> int:
 
 def wrap(text: str, width: int, wide: bool = False) -> str:
     """A message wrapped to ``width`` (continuation lines indented), unless ``wide``."""
-    return text if wide else "\n".join(textwrap.wrap(text, width, subsequent_indent="  ", break_on_hyphens=False))
+    return text if wide else "\n".join(textwrap.wrap(text, width, subsequent_indent="  ", break_on_hyphens=False,
+                                                        break_long_words=False))
 
 
 def plural(count: int, noun: str) -> str:

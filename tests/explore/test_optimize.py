@@ -72,6 +72,28 @@ def test_optimize_command_is_deterministic(capsys):
     assert first == second
     assert any(line.startswith("best overall: FWD1, motor C") for line in first)
     assert any(line.startswith("legacy final design (RWD2, motor A, 40 kWh, drive ratio 2") for line in first)
+    text = " ".join(line.strip() for line in first)
+    assert "under corrected with aue881_sweep.toml's other settings" in text
+    assert "the published profit of that design, 1.934149 × 10⁹ $, is the legacy profile with aue881_final.toml's" in text
+    assert "feasible: passes the 15 requirement checks of the corrected profile" in text
+
+
+def test_optimize_ranks_by_the_corrected_checks_unless_told(capsys):
+    """The sweep file's profile is legacy; without --profile the optimiser still enforces the
+    corrected profile's checks, and with --profile legacy it says what that leaves out."""
+    small = ["--model", SWEEP, "--configuration", "FWD1", "--motor", "B", "--battery", "30..40kWh",
+             "--drive-ratio", "9..10", "--screen", "2", "--maxfev", "3"]
+    outputs = {}
+    for label, extra in (("default", []), ("legacy", ["--profile", "legacy"])):
+        try:
+            main(["optimize", *small, *extra])
+        except SystemExit as exc:
+            assert exc.code == 0
+        outputs[label] = " ".join(line.strip() for line in capsys.readouterr().out.splitlines())
+    assert "optimize aue881_sweep [corrected]" in outputs["default"]
+    assert "optimize aue881_sweep [legacy]" in outputs["legacy"]
+    assert "passes the 5 requirement checks of the legacy profile" in outputs["legacy"]
+    assert "its accel_0_100 is a 1 s placeholder" in outputs["legacy"]
 
 
 @pytest.mark.parametrize("args, message", [
