@@ -57,8 +57,13 @@ for _module in (model_commands, explore_commands):
 
 def main(argv: list[str] | None = None) -> None:
     """Console entry point: one-line errors (usage errors too), never a traceback."""
+    args = sys.argv[1:] if argv is None else argv
+    if not args:  # a new user's first try: the help, not an error
+        with click.Context(cli, info_name="bevgraph") as ctx:
+            click.echo(cli.get_help(ctx))
+        sys.exit(0)
     try:
-        cli.main(args=argv, prog_name="bevgraph", standalone_mode=False)
+        cli.main(args=args, prog_name="bevgraph", standalone_mode=False)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
     except click.exceptions.Abort:

@@ -233,8 +233,8 @@ def register(group: click.Group) -> None:
                             f"legacy` reproduces it)", cols))
         if res.best is not None and isinstance(leg.get("profit"), float) and leg["profit"] > 0:
             change = 100 * (res.best["profit"] / leg["profit"] - 1)
-            click.echo(f"the best feasible design's profit is {change:+.1f} % against the legacy design's"
-                       + ("" if leg["feasible"] else " (which does not meet the requirements)"))
+            click.echo(wrap(f"the best feasible design's profit is {change:+.1f} % against the legacy design's"
+                            + ("" if leg["feasible"] else " (which does not meet the requirements)"), cols))
         if out:
             res.rows.to_csv(out, index=False)
             click.echo(f"wrote {plural(len(res.rows), 'evaluated design')} to {out}")
@@ -270,8 +270,8 @@ def _describe(m, row) -> str:
             f"{row['rail_thickness']:.4g} mm")
 
 
-_DESIGN_COLUMNS = ("configuration", "motor", "battery_capacity", "drive_ratio", "rail_width", "rail_height",
-                   "rail_thickness", "profit", "cost", "range", "accel_0_100", "top_speed", "mass", "rail_stress", "cg_ratio")
+_DESIGN_COLUMNS = ("configuration", "motor", "battery_capacity", "drive_ratio", "profit", "range", "accel_0_100",
+                   "top_speed", "cost", "rail_width", "rail_height", "rail_thickness", "mass", "rail_stress", "cg_ratio")
 _SECTION_COLUMNS = ("rail_width", "rail_height", "rail_thickness", "rail_area", "frame_mass", "rail_stress",
                     "rail_deflection", "rail_stress_margin", "rail_deflection_margin")
 

@@ -64,7 +64,7 @@ def explain(node, model, profile, sets, no_cache, depth, fmt):
     """The dependency tree of NODE with values, units, origins and formulas."""
     m = open_model(model, profile, sets, no_cache)
     tree = m.explain(node, depth)
-    click.echo(report.explain_json(tree) if fmt == "json" else report.explain_text(tree))
+    click.echo(report.explain_json(tree) if fmt == "json" else report.explain_text(tree, terminal_width()))
 
 
 @click.command()
@@ -165,8 +165,9 @@ def check(model, profile, sets):
 @click.option("--other", default="corrected", show_default=True, help="Profile whose variants are switched in.")
 @click.option("--set", "sets", multiple=True, metavar="NAME=VALUE", help="Set an input in every row (repeatable).")
 @click.option("--all", "show_all", is_flag=True, help="Also list corrections that move none of the outputs.")
+@click.option("--wide", is_flag=True, help="One table, a column per output, however wide.")
 @click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table", show_default=True)
-def diff(outputs, model, base, other, sets, show_all, fmt):
+def diff(outputs, model, base, other, sets, show_all, wide, fmt):
     """What each correction moves: OUTPUTS (default: the model file's `diff_outputs`, else its
     outputs) under BASE, then with one correction (node variant, or a group that shares data)
     switched to OTHER at a time, then under OTHER."""
@@ -186,32 +187,66 @@ def diff(outputs, model, base, other, sets, show_all, fmt):
         for label, vals in c.rows:
             click.echo(",".join([label, *(str(report.plain(vals.get(o))[0] or "") for o in c.outputs)]))
         return
-    header = ["correction", *(f"{o} [{report.fmt_unit(c.units[o])}]" if report.fmt_unit(c.units[o]) else o
-                              for o in c.outputs)]
-    table = []
-    for i, (label, vals) in enumerate(c.rows):
-        absolute = i in (0, len(c.rows) - 1)
-        if label in c.errors:
-            table.append([label, f"fails: {c.errors[label]}"])
-            continue
-        cells = []
-        moved = False
+    moves: list[tuple[str, list[tuple[str, float]]]] = []   # correction -> (output, change) it moves
+    for label, vals in c.rows[1:-1]:
+        changes = []
         for o in c.outputs:
             v, b = vals.get(o), base_values.get(o)
-            if absolute or not isinstance(v, (int, float)) or isinstance(v, bool):
-                cells.append(report.fmt_value(v))
-            else:
-                delta = v - b
-                if abs(delta) <= 1e-12 * max(1.0, abs(b)):  # rounding noise of a reordered sum
-                    cells.append("·")
-                else:
-                    moved = True
-                    cells.append(f"{delta:+.4g}")
-        if absolute or moved or show_all:
-            table.append([label if absolute else f"  {label}", *cells])
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and isinstance(b, (int, float)):
+                if abs(v - b) > 1e-12 * max(1.0, abs(b)):  # more than the rounding noise of a reordered sum
+                    changes.append((o, v - b))
+            elif v != b:
+                changes.append((o, v))
+        if changes or show_all or label in c.errors:
+            moves.append((label, changes))
+    if wide:
+        click.echo(_diff_table(c, moves, base_values))
+        return
+    width = terminal_width()
+    click.echo(wrap(f"{c.base} -> {c.other}: one correction (node variant) at a time", width))
+    last = c.rows[-1][1]
+    rows = [(o, report.fmt_value(base_values.get(o)), report.fmt_value(last.get(o)), report.fmt_unit(c.units[o]))
+            for o in c.outputs]
+    header = ("output", c.base, c.other, "unit")
+    widths = [max(len(r[k]) for r in [header, *rows]) for k in range(4)]
+    click.echo("")
+    for r in [header, *rows]:
+        click.echo("  ".join((cell.ljust(w) if k in (0, 3) else cell.rjust(w)) for k, (cell, w) in enumerate(zip(r, widths))).rstrip())
+    click.echo(f"\nwhat each correction moves alone (change against {c.base}):")
+    for label, changes in moves:
+        if label in c.errors:
+            text = f"fails: {c.errors[label]}"
+        else:
+            text = ", ".join(f"{o} {_signed(d) if isinstance(d, float) else report.fmt_value(d)} "
+                             f"{report.fmt_unit(c.units[o])}".rstrip() for o, d in changes) or "nothing shown"
+        click.echo(wrap(f"  {label}: {text}", width, indent="      "))
+    for label in (c.rows[0][0], c.rows[-1][0]):
+        if label in c.errors:
+            click.echo(wrap(f"{label} fails: {c.errors[label]}", width))
+
+
+def _signed(delta: float) -> str:
+    return ("+" if delta > 0 else "") + report.fmt_value(float(f"{delta:.4g}"))
+
+
+def _diff_table(c, moves, base_values) -> str:
+    """The whole diff as one wide table: a row per correction, a column per output."""
+    header = ["correction", *(f"{o} [{report.fmt_unit(c.units[o])}]" if report.fmt_unit(c.units[o]) else o
+                              for o in c.outputs)]
+    moved = dict(moves)
+    table = [[c.rows[0][0], *(report.fmt_value(c.rows[0][1].get(o)) for o in c.outputs)]]
+    for label, vals in c.rows[1:-1]:
+        if label not in moved:
+            continue
+        if label in c.errors:
+            table.append([f"  {label}", f"fails: {c.errors[label]}"])
+            continue
+        deltas = dict(moved[label])
+        table.append([f"  {label}", *(f"{deltas[o]:+.4g}" if isinstance(deltas.get(o), float) else
+                                      (report.fmt_value(deltas[o]) if o in deltas else "·") for o in c.outputs)])
+    table.append([c.rows[-1][0], *(report.fmt_value(c.rows[-1][1].get(o)) for o in c.outputs)])
     widths = [max(len(r[k]) for r in [header, *table] if k < len(r)) for k in range(len(header))]
-    click.echo(f"{c.base} -> {c.other}: one correction at a time (changes against {c.base}; · = unchanged)")
+    lines = [f"{c.base} -> {c.other}: one correction at a time (changes against {c.base}; · = unchanged)"]
     for r in [header, *table]:
-        click.echo("  ".join(cell.rjust(w) if k else cell.ljust(w) for k, (cell, w) in enumerate(zip(r, widths))))
-
-
+        lines.append("  ".join(cell.rjust(w) if k else cell.ljust(w) for k, (cell, w) in enumerate(zip(r, widths))))
+    return "\n".join(lines)

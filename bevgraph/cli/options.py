@@ -50,9 +50,9 @@ def terminal_width() -> int:
     return max(40, min(100, shutil.get_terminal_size((100, 24)).columns))
 
 
-def wrap(text: str, width: int, wide: bool = False) -> str:
-    """A message wrapped to ``width`` (continuation lines indented), unless ``wide``."""
-    return text if wide else "\n".join(textwrap.wrap(text, width, subsequent_indent="  ", break_on_hyphens=False,
+def wrap(text: str, width: int, wide: bool = False, indent: str = "  ") -> str:
+    """A message wrapped to ``width`` (continuation lines indented by ``indent``), unless ``wide``."""
+    return text if wide else "\n".join(textwrap.wrap(text, width, subsequent_indent=indent, break_on_hyphens=False,
                                                         break_long_words=False))
 
 

@@ -56,10 +56,12 @@ def summary(value: Any, width: int = 100) -> str:
     """One short line for a data node: a dataclass shows its scalar fields, arrays their size."""
     if is_dataclass(value) and not isinstance(value, type):
         words, numbers = [], []  # flags and reasons first: they say what happened
+        units = getattr(type(value), "UNITS", {})  # a result class may name its fields' units
         for f in fields(value):
             v = getattr(value, f.name)
             if isinstance(v, (float, np.floating, int)) and not isinstance(v, bool):
-                numbers.append(f"{f.name}={v:.6g}")
+                unit = fmt_unit(units.get(f.name))
+                numbers.append(f"{f.name}={v:.6g}" + (f" {unit}" if unit else ""))
             elif isinstance(v, (bool, str, np.bool_)) and v != "":
                 words.append(f"{f.name}={v}")
         parts = words + numbers
@@ -145,28 +147,47 @@ def values_table(rows: list[tuple[str, Any, str | None]], descriptions: dict[str
     return "\n".join(lines)
 
 
-def explain_text(tree: Explanation) -> str:
+def explain_text(tree: Explanation, width: int = 100) -> str:
+    """The explain tree as text within ``width`` columns: each node's value, unit and origin on
+    its line, its variant, formula and own time after it or on the lines below."""
     lines: list[str] = []
 
     def walk(item: Explanation, prefix: str, last: bool, root: bool) -> None:
         branch = "" if root else ("└─ " if last else "├─ ")
         unit = fmt_unit(item.unit)
-        value = fmt_value(item.value) + (f" {unit}" if unit else "")
-        detail = f"[{item.origin}]"
-        if item.variant not in ("input", item.name):
-            detail += f" {item.variant}"
-        if item.equation:
-            detail += f" {item.equation}"
-        if item.seconds >= 1e-4:
-            detail += f" ({item.seconds * 1e3:.1f} ms)"
         tail = "  (shown above)" if item.repeated else ("  ..." if item.truncated else "")
-        lines.append(f"{prefix}{branch}{item.name} = {value}  {detail}{tail}")
+        start, end = f"{prefix}{branch}{item.name} = ", f"  [{item.origin}]{tail}"
+        if _is_scalar(item.value):
+            value = fmt_value(item.value) + (f" {unit}" if unit else "")
+        else:  # a data node's one-line summary, cut to the width
+            value = summary(item.value, width=max(30, width - len(start) - len(end)))
+        head = start + value + end
+        detail = []
+        if item.variant not in ("input", item.name):
+            detail.append(item.variant)
+        if item.equation:
+            detail.append(item.equation)
+        if item.seconds >= 1e-4:
+            detail.append(f"({item.seconds * 1e3:.1f} ms)")
+        text = " ".join(detail)
         child_prefix = prefix + ("" if root else ("   " if last else "│  "))
+        if text and len(head) + 2 + len(text) <= width:
+            lines.append(f"{head}  {text}")
+        else:
+            lines.append(head)
+            if text:
+                pad = child_prefix + ("│  " if item.children else "   ")
+                lines.extend(textwrap.wrap(text, max(30, width - len(pad)), initial_indent=pad, subsequent_indent=pad,
+                                           break_long_words=False))
         for i, child in enumerate(item.children):
             walk(child, child_prefix, i == len(item.children) - 1, False)
 
     walk(tree, "", True, True)
     return "\n".join(lines)
+
+
+def _is_scalar(value: Any) -> bool:
+    return isinstance(value, (bool, np.bool_, int, float, np.floating, np.integer, str))
 
 
 def explain_json(tree: Explanation) -> str:

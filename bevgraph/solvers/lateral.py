@@ -50,6 +50,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from numba import njit
@@ -179,6 +180,8 @@ class SkidpadResult:
     run, in order.
     """
 
+    UNITS: ClassVar[dict[str, str]] = {'speed': 'm/s', 'radius': 'm', 'diameter': 'm', 'lateral_accel_max': 'm/s**2'}  # of the fields, for people (explain)
+
     speed: float
     radius: float
     diameter: float
@@ -203,6 +206,8 @@ class CorrectedSkidpadResult:
     skidpad_speed [m/s], skidpad_diameter [m]: the speed at the given (legacy) steer whose
     steady path radius is the circle's, and twice that radius (NaN when there is none).
     """
+
+    UNITS: ClassVar[dict[str, str]] = {'check_speed': 'm/s', 'steer_deg': 'deg', 'lateral_velocity': 'm/s', 'yaw_rate': 'rad/s', 'front_force': 'N', 'rear_force': 'N', 'front_limit': 'N', 'rear_limit': 'N', 'front_margin': 'N', 'rear_margin': 'N', 'lateral_accel_max': 'm/s**2', 'lateral_accel_margin': 'm/s**2', 'kus_deg_per_g': 'deg/g', 'skidpad_speed': 'm/s', 'skidpad_diameter': 'm'}  # of the fields, for people (explain)
 
     ok: bool
     reason: str

@@ -62,6 +62,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from scipy.optimize import brentq
@@ -188,6 +189,8 @@ class _Run:
 class MaxRun(_Run):
     """Legacy full-throttle run (L §5): top_speed [m/s], accel_0_100 [s] (1.0 = never)."""
 
+    UNITS: ClassVar[dict[str, str]] = {'top_speed': 'm/s', 'accel_0_100': 's'}  # of the fields, for people (explain)
+
     top_speed: float
     accel_0_100: float
 
@@ -195,6 +198,8 @@ class MaxRun(_Run):
 @dataclass(frozen=True, eq=False)
 class AccelRun(_Run):
     """Corrected full-throttle run from rest to 100 km/h (C 9): accel_0_100 [s] (inf = never)."""
+
+    UNITS: ClassVar[dict[str, str]] = {'accel_0_100': 's'}  # of the fields, for people (explain)
 
     accel_0_100: float
 
@@ -211,6 +216,8 @@ class RangeRun(_Run):
     laps and the replayed last lap, not the skipped laps.
     """
 
+    UNITS: ClassVar[dict[str, str]] = {'range': 'm', 'energy_used': 'J', 'energy_per_km': 'Wh/km', 'lap_energy': 'J', 'lap_distance': 'm', 'end_time': 's'}  # of the fields, for people (explain)
+
     range: float
     energy_used: float
     energy_per_km: float
@@ -225,6 +232,8 @@ class RangeRun(_Run):
 class SlopeRun(_Run):
     """Legacy slope run (L §7): error = v - v_ref at the last logged step [m/s]; passed."""
 
+    UNITS: ClassVar[dict[str, str]] = {'error': 'm/s'}  # of the fields, for people (explain)
+
     error: float
     passed: bool
 
@@ -232,6 +241,8 @@ class SlopeRun(_Run):
 @dataclass(frozen=True)
 class TopSpeed:
     """Corrected top speed (C 9): speed and cutoff_speed [m/s]; limited_by "cut-off" or "road load"."""
+
+    UNITS: ClassVar[dict[str, str]] = {'speed': 'm/s', 'cutoff_speed': 'm/s'}  # of the fields, for people (explain)
 
     speed: float
     cutoff_speed: float
@@ -241,6 +252,8 @@ class TopSpeed:
 @dataclass(frozen=True)
 class SlopeCheck:
     """Steady-state grade check (C 11). Forces [N], torques per motor [N*m]; margins = limit - required."""
+
+    UNITS: ClassVar[dict[str, str]] = {'required_force': 'N', 'traction_limit': 'N', 'traction_margin': 'N', 'required_torque': 'N*m', 'torque_limit': 'N*m', 'torque_margin': 'N*m'}  # of the fields, for people (explain)
 
     required_force: float
     traction_limit: float
@@ -260,6 +273,8 @@ class TorqueCheck:
 
     rms_torque, torque_limit, margin = limit - rms [N*m] (one motor); rms_speed [rad/s].
     """
+
+    UNITS: ClassVar[dict[str, str]] = {'rms_torque': 'N*m', 'rms_speed': 'rad/s', 'torque_limit': 'N*m', 'margin': 'N*m'}  # of the fields, for people (explain)
 
     trace: Trace
     rms_torque: float
