@@ -156,11 +156,11 @@ def explain_text(tree: Explanation, width: int = 100) -> str:
         branch = "" if root else ("└─ " if last else "├─ ")
         unit = fmt_unit(item.unit)
         tail = "  (shown above)" if item.repeated else ("  ..." if item.truncated else "")
-        start, end = f"{prefix}{branch}{item.name} = ", f"  [{item.origin}]{tail}"
+        start, end = f"{prefix}{branch}{item.name} = ", f"  [{item.origin}]"
         if _is_scalar(item.value):
             value = fmt_value(item.value) + (f" {unit}" if unit else "")
         else:  # a data node's one-line summary, cut to the width
-            value = summary(item.value, width=max(30, width - len(start) - len(end)))
+            value = summary(item.value, width=max(30, width - len(start) - len(end) - len(tail)))
         head = start + value + end
         detail = []
         if item.variant not in ("input", item.name):
@@ -171,10 +171,10 @@ def explain_text(tree: Explanation, width: int = 100) -> str:
             detail.append(f"({item.seconds * 1e3:.1f} ms)")
         text = " ".join(detail)
         child_prefix = prefix + ("" if root else ("   " if last else "│  "))
-        if text and len(head) + 2 + len(text) <= width:
-            lines.append(f"{head}  {text}")
+        if text and len(head) + 1 + len(text) + len(tail) <= width:
+            lines.append(f"{head} {text}{tail}")
         else:
-            lines.append(head)
+            lines.append(head + tail)
             if text:
                 pad = child_prefix + ("│  " if item.children else "   ")
                 lines.extend(textwrap.wrap(text, max(30, width - len(pad)), initial_indent=pad, subsequent_indent=pad,
