@@ -177,13 +177,30 @@ def explain_text(tree: Explanation, width: int = 100) -> str:
             lines.append(head + tail)
             if text:
                 pad = child_prefix + ("│  " if item.children else "   ")
-                lines.extend(textwrap.wrap(text, max(30, width - len(pad)), initial_indent=pad, subsequent_indent=pad,
-                                           break_long_words=False))
+                lines.extend(_fill(detail, max(30, width - len(pad)), pad))
         for i, child in enumerate(item.children):
             walk(child, child_prefix, i == len(item.children) - 1, False)
 
     walk(tree, "", True, True)
     return "\n".join(lines)
+
+
+def _fill(parts: list[str], width: int, pad: str) -> list[str]:
+    """Lines of at most ``width`` characters after ``pad``; the variant (the first part) and
+    the time stay whole, the formula breaks between words."""
+    tokens = [parts[0]] if parts else []
+    for part in parts[1:]:
+        tokens.extend([part] if part.startswith("(") and part.endswith(" ms)") else part.split(" "))
+    lines, current = [], ""
+    for token in tokens:
+        if current and len(current) + 1 + len(token) > width:
+            lines.append(pad + current)
+            current = token
+        else:
+            current = f"{current} {token}" if current else token
+    if current:
+        lines.append(pad + current)
+    return lines
 
 
 def _is_scalar(value: Any) -> bool:
