@@ -45,7 +45,7 @@ def eval_cmd(nodes, model, profile, sets, no_cache, fmt, wide):
         failed = [n for n in checks if not m.value(n)]
         if checks:
             verdict = f"FAILS {len(failed)} of {len(checks)} requirement checks: {', '.join(failed)}" if failed \
-                else f"passes all {plural(len(checks), 'requirement check')} it evaluates"
+                else f"passes {'the' if len(checks) == 1 else 'all'} {plural(len(checks), 'requirement check')} it evaluates"
             click.echo("")
             click.echo(wrap(f"{m.name} [{m.profile}] {verdict}", width, wide))
             if pinned:

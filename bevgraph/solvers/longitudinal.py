@@ -74,7 +74,7 @@ __all__ = [
     "Vehicle", "Trace", "MaxRun", "AccelRun", "RangeRun", "SlopeRun", "TopSpeed", "SlopeCheck",
     "TorqueCheck", "SimulationError", "legacy_max_run", "legacy_range_run", "legacy_slope_run",
     "top_speed", "accel_run", "range_run", "slope_check", "continuous_torque_check",
-    "cutoff_speed", "CORRECTED_TIME_STEP", "MAX_STEPS",
+    "cutoff_speed", "tracking_error", "CORRECTED_TIME_STEP", "MAX_STEPS",
 ]
 
 KMH_100 = 100.0 / 3.6  # [m/s]
@@ -617,6 +617,16 @@ def slope_check(vehicle: Vehicle, motor: MotorMap, *, grade: float = 0.12, speed
     limit = continuous_fraction * _k.peak_torque(motor.peak_speed, motor.peak_torque, omega, motor.max_speed)
     return SlopeCheck(required_force=required, traction_limit=traction, traction_margin=traction - required,
                       required_torque=torque, torque_limit=limit, torque_margin=limit - torque)
+
+
+def tracking_error(trace: Trace, cycle: DriveCycle) -> float:
+    """Largest |v - v_ref| [m/s] over the logged steps of a run on ``cycle``, v_ref being what
+    the driver follows: the cycle at t mod period, the first value held before its first time
+    stamp (as the kernels' reference). NaN for an empty trace."""
+    if trace.time.size == 0:
+        return math.nan
+    reference = np.interp(np.fmod(trace.time, cycle.period), cycle.time, cycle.speed)
+    return float(np.max(np.abs(trace.speed - reference)))
 
 
 def continuous_torque_check(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle,

@@ -11,8 +11,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+MAX_CYCLE_SPEED = 250 / 3.6  # [m/s] a drive cycle faster than this is a typo (the fastest standard one: ~130 km/h)
+
+
 class TableError(ValueError):
     """A motor map or drive cycle whose numbers are not a valid table."""
+
+
+def _where(index) -> str:
+    """``row 3`` or ``row 3, column 5`` (1-based) of a table index."""
+    return "row " + ", column ".join(str(int(i) + 1) for i in index)
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,8 +56,32 @@ class MotorMap:
                             ("map torque", self.map_torque)):
             if not np.all(np.diff(axis) > 0):
                 raise TableError(f"motor {self.name}: {label} breakpoints must increase strictly")
-        if not (np.all(np.isfinite(self.efficiency)) and np.all(np.isfinite(self.peak_torque))):
-            raise TableError(f"motor {self.name}: non-finite values in the map")
+        for label, arr in (("[peak_torque] torque", self.peak_torque), ("[peak_torque] speed", self.peak_speed),
+                           ("[map_speed]", self.map_speed), ("[map_torque]", self.map_torque),
+                           ("[efficiency]", self.efficiency)):
+            bad = np.argwhere(~np.isfinite(arr))
+            if bad.size:
+                raise TableError(f"motor {self.name}: {label} {_where(bad[0])} is not a finite number")
+        for label, arr in (("[peak_torque] torque", self.peak_torque), ("[map_torque]", self.map_torque),
+                           ("[peak_torque] speed", self.peak_speed), ("[map_speed]", self.map_speed)):
+            bad = np.flatnonzero(arr < 0)
+            if bad.size:
+                raise TableError(f"motor {self.name}: {label} row {bad[0] + 1} is {arr[bad[0]]:g}; it must be >= 0")
+        # where the motor delivers power (torque and speed > 0) the efficiency is a real one,
+        # 0 < eta <= 1; at zero torque or speed no power flows and the map's value is not used
+        used = (self.map_torque[:, None] > 0) & (self.map_speed[None, :] > 0)
+        bad = np.argwhere(used & ~((self.efficiency > 0) & (self.efficiency <= 1)))
+        if bad.size:
+            i, j = bad[0]
+            raise TableError(f"motor {self.name}: [efficiency] row {i + 1}, column {j + 1} (torque "
+                             f"{self.map_torque[i]:g} N*m, speed {self.map_speed[j]:g} rad/s) is "
+                             f"{self.efficiency[i, j]:g}; an efficiency must be > 0 and <= 1")
+        if np.any(np.abs(self.efficiency) > 1):
+            i, j = np.argwhere(np.abs(self.efficiency) > 1)[0]
+            raise TableError(f"motor {self.name}: [efficiency] row {i + 1}, column {j + 1} is "
+                             f"{self.efficiency[i, j]:g}; an efficiency is at most 1")
+        if not self.peak_torque.max() > 0:
+            raise TableError(f"motor {self.name}: [peak_torque] is zero everywhere")
 
     @property
     def max_speed(self) -> float:
@@ -87,10 +119,19 @@ class DriveCycle:
             object.__setattr__(self, field, arr)
         if self.time.size != self.speed.size or self.time.size < 2:
             raise TableError(f"cycle {self.name}: time and speed need the same length (>= 2)")
-        if not np.all(np.diff(self.time) > 0):
-            raise TableError(f"cycle {self.name}: time must increase strictly")
-        if not (np.all(np.isfinite(self.speed)) and np.all(self.speed >= 0)):
-            raise TableError(f"cycle {self.name}: speeds must be finite and >= 0")
+        bad = np.flatnonzero(~np.isfinite(self.time) | ~np.isfinite(self.speed))
+        if bad.size:
+            raise TableError(f"cycle {self.name}: row {bad[0] + 1} is not a finite number")
+        steps = np.flatnonzero(np.diff(self.time) <= 0)
+        if steps.size:
+            raise TableError(f"cycle {self.name}: row {steps[0] + 2}: time {self.time[steps[0] + 1]:g} s does not "
+                             f"increase (the row before is {self.time[steps[0]]:g} s)")
+        out = np.flatnonzero((self.speed < 0) | (self.speed > MAX_CYCLE_SPEED))
+        if out.size:
+            raise TableError(f"cycle {self.name}: row {out[0] + 1}: speed {self.speed[out[0]] * 3.6:g} km/h is outside "
+                             f"0 .. {MAX_CYCLE_SPEED * 3.6:g} km/h")
+        if not self.distance > 0:
+            raise TableError(f"cycle {self.name}: the trace covers no distance (every speed is zero)")
 
     @property
     def period(self) -> float:

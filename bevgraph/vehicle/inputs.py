@@ -158,6 +158,9 @@ INPUTS = [
     Input("rotating_mass_factor", "", 1.1, "effective mass / mass (rotating inertia allowance)", bounds=(1.0, 3.0)),
     Input("driver_kp", "s/m", 0.5, "PI driver proportional gain (pedal per m/s)", bounds=(0.0, 100.0)),
     Input("driver_ki", "1/m", 0.03, "PI driver integral gain (pedal per m)", bounds=(0.0, 100.0)),
+    Input("cycle_tracking_tolerance", "km/h", 8.0, "largest deviation from the drive cycle's speed that still counts as "
+          "following it: the PI driver, without a human's preview, lags about 5 km/h on US06's steepest accelerations "
+          "in a car with power to spare (EPA's 2 mph is for human drivers)", bounds=(0.0, 200.0)),
     Input("slope_grade", "", 0.12, "grade of the slope test (rise / run)", bounds=(0.0, 2.0)),
     Input("slope_speed", "km/h", 30.0, "speed of the slope test", bounds=(0.1, 300.0)),
     # -- requirement limits

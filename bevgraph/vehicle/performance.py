@@ -141,6 +141,21 @@ def range(range_run):
     return range_run.range / 1000
 
 
+@node("km/h", eq="max |v − v_cycle| over the range run's logged steps", role="performance")
+def cycle_tracking_error(range_run, cycle):
+    """Largest deviation from the drive cycle's speed in the range run (both profiles report it)."""
+    return sim.tracking_error(range_run.trace, cycle) * 3.6
+
+
+@node("km/h", profile="corrected", inputs={"cycle_tracking_tolerance": "km/h", "cycle_tracking_error": "km/h"},
+      eq="Δv_tol − max |v − v_cycle|",
+      requirement=requires("cycle_followed_ok", ">= 0", "The car follows its drive cycle within the tolerance "
+                           "(else its range is not the cycle's)."))
+def cycle_followed_margin(cycle_tracking_tolerance, cycle_tracking_error):
+    """Speed deviation to spare on the drive cycle."""
+    return cycle_tracking_tolerance - cycle_tracking_error
+
+
 @node("Wh/km", eq="E_used / range", role="performance")
 def energy_per_km(range_run):
     """Electrical energy drawn per kilometre of the range run."""

@@ -63,7 +63,9 @@ def _read_sections(path: Path) -> tuple[dict[str, str], dict[str, tuple[list[str
     sections: dict[str, tuple[list[str], list[list[float]]]] = {}
     current = None
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise DataError(f"{path}: not a text (UTF-8) file; give a bevgraph table (.txt) or a .mat file") from None
     except OSError as exc:
         raise DataError(f"cannot read {path}: {exc.strerror}") from None
     for lineno, raw in enumerate(text.splitlines(), 1):
@@ -180,12 +182,15 @@ def _loadmat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
     try:
         # mat_dtype=True: the study stored doubles in uint16 containers; without it they round
         raw = loadmat(path, mat_dtype=True)
-    except (OSError, ValueError, NotImplementedError) as exc:
-        raise DataError(f"cannot read {path}: {exc}") from None
+    except Exception as exc:  # scipy raises MatReadError, ValueError, OSError ... for a bad file: all one thing
+        raise DataError(f"cannot read {path} as a MATLAB file: {exc or type(exc).__name__}") from None
     missing = [k for k in keys if k not in raw]
     if missing:
         raise DataError(f"{path}: missing variable(s) {', '.join(missing)}")
-    return {k: np.asarray(raw[k], dtype=float) for k in keys}
+    try:
+        return {k: np.asarray(raw[k], dtype=float) for k in keys}
+    except (TypeError, ValueError):
+        raise DataError(f"{path}: the variables {', '.join(keys)} must hold numbers") from None
 
 
 def read_mat_motor(path: Path, name: str, specs: dict | None = None) -> MotorMap:

@@ -31,7 +31,7 @@ def test_eval_default_is_corrected_final_design_and_says_it_fails(cli):
     code, out, err = cli("eval")
     assert code == 0, err
     assert out.startswith("aue881_final [corrected]")
-    assert "FAILS 2 of 15 requirement checks: rail_stress_ok, cg_ok" in out
+    assert "FAILS 2 of 16 requirement checks: rail_stress_ok, cg_ok" in out
 
 
 def test_set_with_units_and_aliases(cli):
