@@ -124,7 +124,8 @@ def enforced_checks(frame, meta: dict[str, Any]) -> str:
     """Which checks make a design feasible in this table, and what the legacy profile leaves out."""
     checks = check_columns(frame, meta)
     profile = meta.get("profile", "")
-    text = f"feasible: passes the {len(checks)} requirement checks of the {profile or 'sweep'} profile ({', '.join(checks)})"
+    noun = "requirement check" if len(checks) == 1 else "requirement checks"
+    text = f"feasible: passes the {len(checks)} {noun} of the {profile or 'sweep'} profile ({', '.join(checks)})"
     if profile == "legacy":
         text += ("; the legacy study computed only these, and some wrongly: sweep with --profile corrected "
                  "to rank by every requirement of the design problem")
