@@ -1,16 +1,30 @@
 """Result cache of expensive nodes: in memory per process, and on disk shared by processes.
 
 An entry's key is a SHA-256 of the node name, the node's code version, the active profile and
-its input values normalised to SI (so ``40 kWh`` and ``40000 Wh`` hit the same entry). Disk
-writes are atomic (temporary file + ``os.replace``), so concurrent processes never read half
-an entry; an entry that cannot be read is deleted and recomputed. The folder is kept within a size
-budget (``BEVGRAPH_CACHE_MAX_MB``, default 2 GB) by deleting the least recently used entries.
+its input values normalised to SI (so ``40 kWh`` and ``40000 Wh`` hit the same entry).
+
+On disk an entry is one ``.npz`` file (``<folder>/<key[:2]>/<key>.npz``): the value's numpy
+arrays plus a JSON document (stored as a ``uint8`` array) that holds the entry's own key and
+the rest of the value. It is read with ``allow_pickle=False`` and decoded from JSON, so a file
+in a shared folder cannot run code in the reader's process. A value is made of None, bool,
+int, float, str, numpy arrays and scalars (not of object dtype), lists, tuples, dicts with str
+keys, and dataclasses defined in this package (stored as ``module:qualname`` and their fields;
+only such classes are rebuilt). A value of any other type is kept in memory only.
+
+Reading verifies the entry: a file that cannot be decoded, holds another key (copied or
+renamed), or names a class outside this package is a miss, deleted and recomputed. Writes are
+atomic (temporary file + ``os.replace``), so concurrent processes never read half an entry.
+The folder is kept within a size budget (``BEVGRAPH_CACHE_MAX_MB``, default 2048 MB) by
+deleting the least recently used entries; a budget that is not a positive number and a cache
+folder that is a file are one-line :class:`InputError`\\ s when the cache is created.
 """
 from __future__ import annotations
 
 import hashlib
+import importlib
+import json
+import math
 import os
-import pickle
 import tempfile
 from collections import OrderedDict
 from dataclasses import fields, is_dataclass
@@ -19,8 +33,15 @@ from typing import Any
 
 import numpy as np
 
+from .errors import InputError
+
 MEMORY_ENTRIES = 512
 DEFAULT_MAX_MB = 2048  # disk budget; BEVGRAPH_CACHE_MAX_MB overrides it
+FORMAT = 1  # of the entries' JSON document
+SUFFIX = ".npz"
+OLD_SUFFIXES = (".pkl",)  # entries of earlier versions: never read, but pruned with the rest
+DOCUMENT = "entry"  # the npz member holding the JSON document; arrays are members "a0", "a1", ...
+PACKAGE = __name__.split(".")[0]  # the only package whose dataclasses an entry may name
 
 
 def default_cache_dir() -> Path:
@@ -70,8 +91,168 @@ def cache_key(name: str, version: str, profile: str, inputs: dict[str, Any]) -> 
     return h.hexdigest()
 
 
+# -- the entry format
+
+class Unencodable(TypeError):
+    """A value the disk format cannot hold (it stays in memory)."""
+
+
+class CorruptEntry(ValueError):
+    """A file that is not a valid entry of its key."""
+
+
+def _is_package_dataclass(value: Any) -> bool:
+    module = type(value).__module__
+    return (is_dataclass(value) and not isinstance(value, type)
+            and (module == PACKAGE or module.startswith(PACKAGE + ".")))
+
+
+def encode_entry(key: str, value: Any) -> dict[str, np.ndarray]:
+    """The npz members of an entry: the JSON document (with the key) and the value's arrays."""
+    arrays: list[np.ndarray] = []
+
+    def array_ref(arr: np.ndarray) -> str:
+        if arr.dtype.hasobject:
+            raise Unencodable("an array of Python objects")
+        arrays.append(arr)
+        return f"a{len(arrays) - 1}"
+
+    def enc(v: Any) -> Any:
+        if v is None or type(v) in (bool, int, str):
+            return v
+        if type(v) is float:
+            return v  # json writes repr(v): exact; nan and inf as NaN / Infinity
+        if isinstance(v, np.ndarray):
+            return {"array": array_ref(v)}
+        if isinstance(v, np.generic):
+            return {"scalar": array_ref(np.asarray(v))}
+        if type(v) is list:
+            return [enc(x) for x in v]
+        if type(v) is tuple:
+            return {"tuple": [enc(x) for x in v]}
+        if type(v) is dict:
+            if not all(type(k) is str for k in v):
+                raise Unencodable("a dict with keys that are not str")
+            return {"dict": {k: enc(x) for k, x in v.items()}}
+        if _is_package_dataclass(v):
+            cls = type(v)
+            return {"dataclass": f"{cls.__module__}:{cls.__qualname__}",
+                    "fields": {f.name: enc(getattr(v, f.name)) for f in fields(v)}}
+        raise Unencodable(f"a {type(v).__module__}.{type(v).__qualname__}")
+
+    document = {"format": FORMAT, "key": key, "value": enc(value)}
+    text = json.dumps(document, separators=(",", ":"))
+    members = {DOCUMENT: np.frombuffer(text.encode(), dtype=np.uint8)}
+    members.update((f"a{i}", arr) for i, arr in enumerate(arrays))
+    return members
+
+
+def _package_dataclass(path: str) -> type:
+    """The dataclass an entry names as ``module:qualname``, only from this package."""
+    module, _, qualname = path.partition(":")
+    if not (module == PACKAGE or module.startswith(PACKAGE + ".")) or not qualname:
+        raise CorruptEntry(f"a class outside {PACKAGE}: {path}")
+    try:
+        cls: Any = importlib.import_module(module)
+    except ImportError:
+        raise CorruptEntry(f"no module {module}") from None
+    for part in qualname.split("."):
+        cls = getattr(cls, part, None)
+    if not (isinstance(cls, type) and is_dataclass(cls)
+            and cls.__module__ == module and cls.__qualname__ == qualname):
+        raise CorruptEntry(f"not a dataclass of {PACKAGE}: {path}")
+    return cls
+
+
+def decode_entry(key: str, members: dict[str, np.ndarray]) -> Any:
+    """The value of an entry's members; :class:`CorruptEntry` if they are not an entry of ``key``."""
+    raw = members.get(DOCUMENT)
+    if raw is None or raw.dtype != np.uint8 or raw.ndim != 1:
+        raise CorruptEntry("no JSON document")
+    document = json.loads(raw.tobytes().decode())
+    if not isinstance(document, dict) or document.get("format") != FORMAT:
+        raise CorruptEntry("not an entry of this format")
+    if document.get("key") != key:
+        raise CorruptEntry("the entry of another key")
+
+    def array(name: Any) -> np.ndarray:
+        if not isinstance(name, str) or name == DOCUMENT or name not in members:
+            raise CorruptEntry(f"no array {name!r}")
+        return members[name]
+
+    def dec(v: Any) -> Any:
+        if v is None or isinstance(v, (bool, int, float, str)):
+            return v
+        if isinstance(v, list):
+            return [dec(x) for x in v]
+        if not isinstance(v, dict) or len(v) not in (1, 2):
+            raise CorruptEntry(f"an unknown item {v!r:.60}")
+        if len(v) == 2:
+            if set(v) != {"dataclass", "fields"} or not isinstance(v["fields"], dict):
+                raise CorruptEntry(f"an unknown item {v!r:.60}")
+            cls = _package_dataclass(str(v["dataclass"]))
+            declared = {f.name: f for f in fields(cls)}
+            if set(v["fields"]) != set(declared):
+                raise CorruptEntry(f"the fields of {cls.__qualname__} have changed")
+            values = {name: dec(x) for name, x in v["fields"].items()}
+            obj = cls(**{name: x for name, x in values.items() if declared[name].init})
+            for name, x in values.items():
+                if not declared[name].init:
+                    object.__setattr__(obj, name, x)
+            return obj
+        (tag, item), = v.items()
+        if tag == "array":
+            return array(item)
+        if tag == "scalar" and array(item).ndim == 0:
+            return array(item)[()]
+        if tag == "tuple" and isinstance(item, list):
+            return tuple(dec(x) for x in item)
+        if tag == "dict" and isinstance(item, dict):
+            return {k: dec(x) for k, x in item.items()}
+        raise CorruptEntry(f"an unknown item {v!r:.60}")
+
+    return dec(document.get("value"))
+
+
+def _read_entry(path: Path, key: str) -> Any:
+    with open(path, "rb") as fh:
+        loaded = np.load(fh, allow_pickle=False)
+        if not isinstance(loaded, np.lib.npyio.NpzFile):
+            raise CorruptEntry("not an npz file")
+        members = {name: loaded[name] for name in loaded.files}  # object arrays raise here
+    return decode_entry(key, members)
+
+
+# -- the cache
+
+def positive_from_env(variable: str, default: float, unit: str) -> float:
+    """The positive number in an environment variable (``default`` if unset or empty); any other
+    text is a one-line :class:`InputError` naming the variable, not a silently ignored setting."""
+    text = os.environ.get(variable, "").strip()
+    if not text:
+        return default
+    try:
+        number = float(text)
+    except ValueError:
+        number = math.nan
+    if not (math.isfinite(number) and number > 0):
+        raise InputError(f"{variable}={text!r}: not a positive number of {unit}")
+    return number
+
+
+def _check_folder(folder: Path) -> None:
+    """A cache folder that is (or lies under) a file cannot work: say so now, not as a silent miss."""
+    for path in (folder, *folder.parents):
+        if path.exists():
+            if not path.is_dir():
+                where = "is a file" if path == folder else f"is under the file {path}"
+                raise InputError(f"cache folder {folder} {where}; set BEVGRAPH_CACHE_DIR to a folder "
+                                 f"or use --no-cache")
+            return
+
+
 class ResultCache:
-    """Two-level cache: an LRU dict in memory over a folder of pickles (or memory only)."""
+    """Two-level cache: an LRU dict in memory over a folder of entries (or memory only)."""
 
     def __init__(self, folder: Path | None = None, memory_entries: int = MEMORY_ENTRIES,
                  max_bytes: int | None = None):
@@ -79,16 +260,15 @@ class ResultCache:
         self.memory: OrderedDict[str, Any] = OrderedDict()
         self.memory_entries = memory_entries
         self.hits = self.misses = 0
-        if max_bytes is None:
-            try:
-                max_bytes = int(float(os.environ.get("BEVGRAPH_CACHE_MAX_MB", DEFAULT_MAX_MB)) * 2**20)
-            except ValueError:
-                max_bytes = DEFAULT_MAX_MB * 2**20
+        if self.folder is not None:
+            _check_folder(self.folder)
+            if max_bytes is None:
+                max_bytes = int(positive_from_env("BEVGRAPH_CACHE_MAX_MB", DEFAULT_MAX_MB, "megabytes") * 2**20)
         self.max_bytes = max_bytes
         self._written = None  # bytes written since the last size check (None: not checked yet)
 
     def _path(self, key: str) -> Path:
-        return self.folder / key[:2] / f"{key}.pkl"
+        return self.folder / key[:2] / f"{key}{SUFFIX}"
 
     def get(self, key: str) -> tuple[bool, Any]:
         if key in self.memory:
@@ -98,12 +278,11 @@ class ResultCache:
         if self.folder is not None:
             path = self._path(key)
             try:
-                with open(path, "rb") as fh:
-                    value = pickle.load(fh)
+                value = _read_entry(path, key)
             except FileNotFoundError:
                 pass
-            except Exception:  # a corrupt or foreign entry: drop it and recompute
-                path.unlink(missing_ok=True)
+            except Exception:  # corrupt, foreign or another key's entry (anything a file can make
+                path.unlink(missing_ok=True)  # numpy or json raise): drop it and recompute
             else:
                 try:
                     os.utime(path)  # mark as recently used for the size budget
@@ -119,21 +298,27 @@ class ResultCache:
         self._remember(key, value)
         if self.folder is None:
             return
+        try:
+            members = encode_entry(key, value)
+        except Unencodable:
+            return  # a type the disk format does not hold: the value stays in memory
         path = self._path(key)
+        tmp = None
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".pkl")
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=SUFFIX)
             with os.fdopen(fd, "wb") as fh:
-                pickle.dump(value, fh, protocol=pickle.HIGHEST_PROTOCOL)
+                np.savez(fh, allow_pickle=False, **members)
                 size = fh.tell()
             os.replace(tmp, path)
             self._account(size)
         except OSError:
             # an unwritable cache must not stop a computation; the value is still in memory
-            try:
-                os.unlink(tmp)
-            except (OSError, UnboundLocalError):
-                pass
+            if tmp is not None:
+                try:
+                    os.unlink(tmp)
+                except OSError:
+                    pass
 
     def _account(self, size: int) -> None:
         """Prune once per tenth of the budget written (and at the first write of a process)."""
@@ -152,7 +337,7 @@ class ResultCache:
             if not sub.is_dir():
                 continue
             for entry in os.scandir(sub.path):
-                if entry.name.endswith(".pkl") and not entry.name.startswith(".tmp-"):
+                if entry.name.endswith((SUFFIX, *OLD_SUFFIXES)) and not entry.name.startswith(".tmp-"):
                     try:
                         st = entry.stat()
                     except FileNotFoundError:  # removed by another process meanwhile

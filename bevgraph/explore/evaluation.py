@@ -4,7 +4,10 @@ evaluator that turns a design into a result row, and the sweep's cache policy.
 A worker loads the model once (per job) and then only ``set``s the variables that changed
 from its previous design, so the session keeps every node that does not depend on them (the
 skidpad of designs that differ only in the drive ratio). Expensive results go to the shared
-disk cache unless they are large (see :class:`SweepCache`).
+disk cache unless they are large (see :class:`SweepCache`). A job does not carry the driver's
+cache folder: each worker uses the default cache folder of its own environment
+(``BEVGRAPH_CACHE_DIR``), so local worker processes share the driver's and a remote
+worker uses one on its machine.
 """
 from __future__ import annotations
 
@@ -19,7 +22,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from ..api import load
-from ..engine.cache import ResultCache, cache_key
+from ..engine.cache import ResultCache, cache_key, default_cache_dir
 from ..engine.errors import BevgraphError, InputError
 from ..engine.model import Model
 
@@ -30,6 +33,7 @@ MEMORY_ENTRIES = 8
 STATUS_COLUMNS = ("feasible", "failed_check", "skipped", "error")
 ROW_VERSION = "1"  # of the cached result rows
 INTERNAL = "internal error"  # rows with a bug's error text are not cached
+WORKER_CACHE = "worker default"  # Job.cache_dir: each worker's own default_cache_dir()
 _MISSING = object()
 
 
@@ -68,6 +72,8 @@ class Job:
     """What a worker needs to rebuild the model: picklable, hashable, sent with every batch.
 
     The model file travels as text, so workers on other machines need only bevgraph itself.
+    ``cache_dir``: None (no disk cache), :data:`WORKER_CACHE` (each worker's own
+    ``default_cache_dir()``), or a folder every worker must be able to reach.
     """
 
     model_text: str | None
@@ -79,7 +85,9 @@ class Job:
 
     @classmethod
     def create(cls, model_path: str | Path | None, profile: str, sets: dict[str, str],
-               cache_dir: str | Path | None, skip_infeasible: bool = False) -> "Job":
+               cache_dir: bool | str | Path | None, skip_infeasible: bool = False) -> "Job":
+        """``cache_dir``: None or False for no disk cache; True, or this process's default
+        folder, for each worker's own default folder; another folder to share that one."""
         text = name = None
         if model_path is not None:
             path = Path(model_path)
@@ -88,15 +96,15 @@ class Job:
             except OSError as exc:
                 raise InputError(f"cannot read {path}: {exc.strerror}") from None
             name = path.name
-        return cls(text, name, profile, tuple(sorted(sets.items())),
-                   None if cache_dir is None else str(Path(cache_dir).resolve()), skip_infeasible)
+        return cls(text, name, profile, tuple(sorted(sets.items())), _job_cache(cache_dir), skip_infeasible)
 
     def identity(self) -> tuple:
         """What defines the model besides the designs' values (for cached rows)."""
         return (self.model_text or "", self.profile, self.sets)
 
     def load(self) -> Model:
-        cache = SweepCache(None if self.cache_dir is None else Path(self.cache_dir))
+        folder = default_cache_dir() if self.cache_dir == WORKER_CACHE else self.cache_dir
+        cache = SweepCache(None if folder is None else Path(folder))
         if self.model_text is None:
             return load(None, self.profile, cache=cache, set=dict(self.sets))
         digest = hashlib.sha256(self.model_text.encode()).hexdigest()[:16]
@@ -108,6 +116,16 @@ class Job:
             tmp.write_text(self.model_text)
             os.replace(tmp, path)
         return load(path, self.profile, cache=cache, set=dict(self.sets))
+
+
+def _job_cache(cache_dir: bool | str | Path | None) -> str | None:
+    """A job's ``cache_dir`` (see :class:`Job`): the driver's default folder is not shipped as a path."""
+    if cache_dir is None or cache_dir is False:
+        return None
+    if cache_dir is True:
+        return WORKER_CACHE
+    folder = Path(cache_dir).expanduser().resolve()
+    return WORKER_CACHE if folder == default_cache_dir().resolve() else str(folder)
 
 
 def plain_value(value: Any) -> Any:

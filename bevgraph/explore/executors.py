@@ -15,10 +15,14 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Callable, Iterator
 
+from ..engine.cache import positive_from_env
 from ..engine.errors import BevgraphError, InputError
 from .evaluation import evaluate_batch
 
 CONNECT_TIMEOUT = 10.0  # [s] to reach a Dask scheduler
+NO_WORKER_TIMEOUT = 60.0  # [s] a Dask run fails after this long without a worker (env: see below)
+NO_WORKER_ENV = "BEVGRAPH_DASK_NO_WORKER_TIMEOUT"
+DASK_POLL = 0.5  # [s] between looks at the cluster while no batch finishes
 
 
 def _worker_init(parent: int) -> None:
@@ -38,6 +42,11 @@ def _worker_init(parent: int) -> None:
 
 class WorkerError(BevgraphError):
     """The executor itself failed (a worker process died, the cluster went away)."""
+
+
+def no_worker_timeout() -> float:
+    """Seconds a Dask run waits without workers: ``BEVGRAPH_DASK_NO_WORKER_TIMEOUT``, else NO_WORKER_TIMEOUT."""
+    return positive_from_env(NO_WORKER_ENV, NO_WORKER_TIMEOUT, "seconds")
 
 
 class LocalExecutor:
@@ -101,21 +110,55 @@ class DaskExecutor:
         self.address = address
 
     def run(self, job: Any, batches: list[list], task: Callable = evaluate_batch) -> Iterator[list[dict]]:
-        from distributed import as_completed
+        """``task(job, batch)`` of every batch on the cluster, yielded as batches finish.
 
+        A cluster left without workers (all died or were closed) would hold the batches
+        forever: the run fails with a :class:`WorkerError` once the scheduler has had no worker
+        for ``NO_WORKER_TIMEOUT`` seconds (60 s; the environment variable
+        ``BEVGRAPH_DASK_NO_WORKER_TIMEOUT`` sets another number of seconds).
+        """
+        from distributed import wait as wait_any
+
+        timeout = no_worker_timeout()
         futures = [self.client.submit(task, job, b, pure=False) for b in batches]
+        pending = set(futures)
+        alone_since = None  # when the scheduler was first seen without workers
         try:
-            for future in as_completed(futures, loop=self.client.loop):
+            while pending:
                 try:
-                    result = future.result()
-                except BevgraphError:
-                    raise
-                except Exception as exc:  # the cluster's failures (a killed worker, a lost scheduler)
-                    raise WorkerError(f"the Dask cluster at {self.address} failed a batch: {type(exc).__name__}: {exc}") from None
-                yield result
+                    done, pending = wait_any(pending, timeout=DASK_POLL, return_when="FIRST_COMPLETED")
+                except TimeoutError:  # nothing finished: is anyone still working?
+                    if self._workers() > 0:
+                        alone_since = None
+                    elif alone_since is None:
+                        alone_since = time.monotonic()
+                    elif time.monotonic() - alone_since >= timeout:
+                        raise WorkerError(
+                            f"the Dask cluster at {self.address} has had no workers for {timeout:g} s, "
+                            f"{len(pending)} of {len(futures)} batches unfinished; the rows written so far "
+                            f"are kept (start workers, or wait longer with {NO_WORKER_ENV}=SECONDS)") from None
+                    continue
+                alone_since = None
+                for future in done:
+                    yield self._result(future)
         finally:
             for f in futures:
                 f.cancel()
+
+    def _workers(self) -> int:
+        """How many workers the scheduler has now."""
+        try:
+            return len(self.client.nthreads())
+        except Exception as exc:  # the scheduler itself has gone
+            raise WorkerError(f"lost the Dask scheduler at {self.address}: {type(exc).__name__}: {exc}") from None
+
+    def _result(self, future) -> list[dict]:
+        try:
+            return future.result()
+        except BevgraphError:
+            raise
+        except Exception as exc:  # the cluster's failures (a killed worker, a lost scheduler)
+            raise WorkerError(f"the Dask cluster at {self.address} failed a batch: {type(exc).__name__}: {exc}") from None
 
     def close(self) -> None:
         self.client.close()

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import pickle
 import types
 
 import pytest
@@ -248,13 +247,13 @@ def test_cache_key_depends_on_profile_and_version():
 def test_corrupt_cache_entry_is_recomputed(toy, tmp_path):
     g = Graph(toy, "legacy")
     Session(g, ResultCache(tmp_path)).raw("reach")
-    entries = list(tmp_path.rglob("*.pkl"))
+    entries = list(tmp_path.rglob("*.npz"))
     assert len(entries) == 1
-    entries[0].write_bytes(b"not a pickle")
+    entries[0].write_bytes(b"not an entry")
     s = Session(g, ResultCache(tmp_path))
     assert s.raw("reach") == pytest.approx(160.0)
     assert s.origin("reach") == "computed"
-    assert pickle.loads(entries[0].read_bytes()) == pytest.approx(160.0)  # rewritten whole
+    assert ResultCache(tmp_path).get(entries[0].stem) == (True, pytest.approx(160.0))  # rewritten whole
 
 
 # -- units
@@ -285,7 +284,7 @@ def test_disk_cache_stays_within_its_budget(tmp_path):
     cache = ResultCache(tmp_path, max_bytes=200_000)
     for i in range(20):
         cache.put(f"{i:064x}", np.full(5000, float(i)))  # ~40 kB each
-    total = sum(p.stat().st_size for p in tmp_path.rglob("*.pkl"))
+    total = sum(p.stat().st_size for p in tmp_path.rglob("*.npz"))
     assert total <= 200_000 + 45_000  # pruned back under the budget (checked every tenth of it)
     hit, value = ResultCache(tmp_path).get(f"{19:064x}")  # the newest survive
     assert hit and value[0] == 19.0

@@ -108,7 +108,7 @@ def test_sweep_cache_keeps_large_results_off_disk(tmp_path):
     cache = evaluation.SweepCache(tmp_path, memory_entries=2, disk_limit=1000)
     cache.put("a" * 64, {"trace": np.zeros(1000)})  # 8000 bytes of array data: memory only
     cache.put("b" * 64, np.zeros(10))
-    assert not list(tmp_path.glob("aa/*.pkl")) and list(tmp_path.glob("bb/*.pkl"))
+    assert not list(tmp_path.glob("aa/*.npz")) and list(tmp_path.glob("bb/*.npz"))
     assert cache.get("a" * 64)[0]
     cache.put("c" * 64, 1.0)
     cache.put("d" * 64, 2.0)  # the memory LRU holds 2 entries: "a" is gone for good
