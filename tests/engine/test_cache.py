@@ -1,0 +1,283 @@
+"""The disk cache's entry format: every result type round-trips bit for bit, an entry answers
+only its own key, nothing in a cache file can run code, settings that cannot work are errors."""
+from __future__ import annotations
+
+import math
+import os
+import pickle
+import shutil
+from dataclasses import dataclass, fields, is_dataclass
+
+import numpy as np
+import pytest
+
+import bevgraph
+from bevgraph.engine import cache as cache_module
+from bevgraph.engine.cache import ResultCache, decode_entry, encode_entry
+from bevgraph.engine.errors import InputError
+from bevgraph.explore import evaluation
+from bevgraph.explore.rail_sizing import SectionChoice
+
+KEY = "ab" + "0" * 62
+OTHER = "cd" + "1" * 62
+EXPENSIVE = {"corrected": ("max_run", "range_run"), "legacy": ("skidpad_run", "max_run", "range_run", "slope_run")}
+RESULT_TYPES = {"MaxRun", "AccelRun", "RangeRun", "SlopeRun", "TorqueCheck", "Trace", "SkidpadResult",
+                "CorrectedSkidpadResult", "TopSpeed", "SlopeCheck", "SectionChoice"}
+
+
+def assert_same(a, b, where="value"):
+    """Equal in type and, for floats and arrays, bit for bit (nan, -0.0 and dtypes included)."""
+    assert type(a) is type(b), f"{where}: {type(a).__name__} became {type(b).__name__}"
+    if isinstance(a, np.ndarray):
+        assert (a.dtype, a.shape) == (b.dtype, b.shape) and a.tobytes() == b.tobytes(), where
+    elif isinstance(a, (float, np.generic)):
+        assert np.asarray(a).tobytes() == np.asarray(b).tobytes(), f"{where}: {a!r} != {b!r}"
+    elif is_dataclass(a):
+        for f in fields(a):
+            assert_same(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_same(x, y, f"{where}[{i}]")
+    elif isinstance(a, dict):
+        assert list(a) == list(b), where
+        for k in a:
+            assert_same(a[k], b[k], f"{where}[{k!r}]")
+    else:
+        assert a == b, where
+
+
+def round_trip(value, key=KEY):
+    return decode_entry(key, encode_entry(key, value))
+
+
+def classes_in(value, found):
+    """The names of the dataclasses a value holds (nested)."""
+    if is_dataclass(value):
+        found.add(type(value).__name__)
+        for f in fields(value):
+            classes_in(getattr(value, f.name), found)
+    return found
+
+
+@pytest.fixture(scope="module")
+def final_designs():
+    """Every node's value of the final design under both profiles (memory cache only)."""
+    out = {}
+    for profile in ("corrected", "legacy"):
+        m = bevgraph.load(None, profile, cache=False)
+        out[profile] = {name: m.session.raw(name) for name in m.graph.nodes}
+    return out
+
+
+def test_every_result_type_round_trips_bit_for_bit(final_designs):
+    rows = evaluation.DesignEvaluator(bevgraph.load(None, "legacy", cache=False)).evaluate(0, {})
+    values = [v for design in final_designs.values() for v in design.values()]
+    values += [SectionChoice((80.0, 160.0, 1.0), ""), SectionChoice(None, "stress_ok"), rows]
+    found: set[str] = set()
+    for value in values:
+        try:
+            members = encode_entry(KEY, value)
+        except cache_module.Unencodable:
+            assert not is_dataclass(value) or type(value).__name__ not in RESULT_TYPES
+            continue
+        assert all(a.dtype != object for a in members.values())
+        assert_same(value, decode_entry(KEY, members))
+        classes_in(value, found)
+    assert RESULT_TYPES <= found
+    assert isinstance(round_trip(SectionChoice((80.0, 160.0, 1.0), "")).section, tuple)
+
+
+@pytest.mark.parametrize("value", [
+    None, True, 0, -7, 2**70, 0.1, -0.0, math.nan, math.inf, -math.inf, "", "ünïcode\n\"q\"",
+    (1.0, (2, "x")), [1, [2.0, None]], (), [], {"a": (1, 2), "b": {"c": [np.float32(1.5)]}},
+    np.float64(-0.0), np.float32(np.nan), np.int64(-3), np.bool_(True), np.str_("x"),
+    np.arange(6.0).reshape(2, 3), np.asfortranarray(np.ones((3, 2))), np.zeros(0, dtype=np.int32),
+    np.array([1 + 2j]), np.array([True, False]), np.arange(10.0)[::3],
+])
+def test_plain_values_round_trip_with_their_types(value):
+    assert_same(value, round_trip(value))
+
+
+@dataclass(frozen=True)
+class Foreign:  # a dataclass of another package (this test module): never stored on disk
+    x: float
+
+
+@pytest.mark.parametrize("value", [object(), {1: 2.0}, {1.5}, Foreign(1.0), [np.array([None], dtype=object)],
+                                   np.array([{"a": 1}], dtype=object)])
+def test_a_value_the_format_cannot_hold_stays_in_memory(tmp_path, value):
+    with pytest.raises(cache_module.Unencodable):
+        encode_entry(KEY, value)
+    cache = ResultCache(tmp_path)
+    cache.put(KEY, value)  # does not raise
+    assert cache.get(KEY) == (True, value)
+    assert not list(tmp_path.rglob("*.npz"))
+    assert ResultCache(tmp_path).get(KEY) == (False, None)
+
+
+def test_final_designs_come_back_from_disk_identical(tmp_path, monkeypatch, final_designs):
+    """A real corrected and legacy evaluation into a disk cache, read back by new sessions."""
+    monkeypatch.setenv("BEVGRAPH_CACHE_DIR", str(tmp_path))
+    for profile, expensive in EXPENSIVE.items():
+        first = bevgraph.load(None, profile)
+        for name in first.graph.nodes:
+            first.session.raw(name)
+        again = bevgraph.load(None, profile)  # an empty memory: every expensive node from disk
+        for name in first.graph.nodes:
+            assert_same(final_designs[profile][name], again.session.raw(name), f"{profile} {name}")
+        assert [again.session.origin(n) for n in expensive] == ["cache"] * len(expensive)
+        assert again.session.cache.hits == len(expensive) and again.session.cache.misses == 0
+    assert len(list(tmp_path.rglob("*.npz"))) == sum(len(e) for e in EXPENSIVE.values())
+
+
+def test_an_entry_under_another_keys_name_is_a_miss_and_removed(tmp_path):
+    cache = ResultCache(tmp_path)
+    cache.put(KEY, {"range": 124.0})
+    source = cache._path(KEY)
+    target = cache._path(OTHER)
+    target.parent.mkdir(parents=True)
+    shutil.copy(source, target)
+    fresh = ResultCache(tmp_path)
+    assert fresh.get(OTHER) == (False, None) and not target.exists()
+    assert fresh.get(KEY) == (True, {"range": 124.0})
+    assert (fresh.hits, fresh.misses) == (1, 1)
+
+
+def test_swapped_entries_of_two_designs_are_recomputed(tmp_path):
+    """The issue's case: rotating range-run entries of two designs served the other design's range."""
+    cache = ResultCache(tmp_path)
+    m = bevgraph.load(None, "legacy", cache=cache)
+    ranges = {}
+    files = {}
+    for capacity in (40.0, 50.0):
+        before = set(tmp_path.rglob("*.npz"))
+        m.set(battery_capacity=f"{capacity} kWh")
+        ranges[capacity] = m.value("range")
+        new = [p for p in set(tmp_path.rglob("*.npz")) - before
+               if type(decode_entry(p.stem, dict(np.load(p)))).__name__ == "RangeRun"]
+        files[capacity], = new
+    assert ranges[40.0] != ranges[50.0]
+    a, b = files[40.0].read_bytes(), files[50.0].read_bytes()
+    files[40.0].write_bytes(b)
+    files[50.0].write_bytes(a)
+    for capacity in (40.0, 50.0):
+        fresh = bevgraph.load(None, "legacy", cache=ResultCache(tmp_path), set={"battery_capacity": f"{capacity} kWh"})
+        assert fresh.value("range") == ranges[capacity]
+        assert fresh.session.origin("range_run") == "computed"
+
+
+class Trap:
+    """Unpickling it creates the marker file: proof that a cache file ran code."""
+
+    marker = None
+
+    def __reduce__(self):
+        return open, (str(self.marker), "w")
+
+
+@pytest.fixture
+def trap(tmp_path):
+    Trap.marker = tmp_path / "pickle-ran"
+    yield Trap()
+    assert not Trap.marker.exists(), "a cache file ran code"
+
+
+def _valid_document(key, value_tree):
+    import json
+    text = json.dumps({"format": cache_module.FORMAT, "key": key, "value": value_tree})
+    return np.frombuffer(text.encode(), dtype=np.uint8)
+
+
+def test_pickle_payloads_are_never_unpickled(tmp_path, trap):
+    cache = ResultCache(tmp_path / "c")
+    path = cache._path(KEY)
+    path.parent.mkdir(parents=True)
+    payloads = {
+        "a bare pickle": lambda fh: pickle.dump(trap, fh),
+        "an .npy of objects": lambda fh: np.save(fh, np.array([trap], dtype=object), allow_pickle=True),
+        "an .npz whose array is of objects": lambda fh: np.savez(
+            fh, allow_pickle=True, entry=_valid_document(KEY, {"array": "a0"}), a0=np.array([trap], dtype=object)),
+        "an .npz whose document is of objects": lambda fh: np.savez(
+            fh, allow_pickle=True, entry=np.array([trap], dtype=object)),
+    }
+    for what, write in payloads.items():
+        with open(path, "wb") as fh:
+            write(fh)
+        assert cache.get(KEY) == (False, None), what
+        assert not path.exists(), f"{what} was not removed"
+    assert cache.misses == len(payloads) and cache.hits == 0
+
+
+@pytest.mark.parametrize("tree", [
+    {"dataclass": "os:system", "fields": {}},
+    {"dataclass": "builtins:dict", "fields": {}},
+    {"dataclass": "bevgraph.engine.cache:ResultCache", "fields": {}},  # of the package, not a dataclass
+    {"dataclass": "bevgraph.solvers.longitudinal:TopSpeed", "fields": {"speed": 1.0}},  # fields changed
+    {"dataclass": "bevgraph.nowhere:X", "fields": {}},
+    {"array": "a7"},
+    {"array": "entry"},
+    {"scalar": "a0"},  # not a 0-d array
+    {"set": [1, 2]},
+    {"tuple": 3},
+])
+def test_documents_naming_anything_else_are_corrupt(tmp_path, tree):
+    cache = ResultCache(tmp_path)
+    path = cache._path(KEY)
+    path.parent.mkdir(parents=True)
+    np.savez(path, entry=_valid_document(KEY, tree), a0=np.arange(3.0))
+    assert cache.get(KEY) == (False, None) and not path.exists()
+
+
+def test_a_truncated_entry_is_recomputed_not_an_error(tmp_path):
+    cache = ResultCache(tmp_path)
+    cache.put(KEY, np.arange(1000.0))
+    path = cache._path(KEY)
+    path.write_bytes(path.read_bytes()[:500])
+    assert ResultCache(tmp_path).get(KEY) == (False, None) and not path.exists()
+
+
+def test_entries_of_the_pickle_era_are_pruned_first(tmp_path):
+    old = tmp_path / "ef" / ("ef" * 32 + ".pkl")
+    old.parent.mkdir()
+    old.write_bytes(b"x" * 60_000)
+    os.utime(old, (1, 1))
+    cache = ResultCache(tmp_path, max_bytes=100_000)
+    cache.put(KEY, np.zeros(5000))  # 40 kB: with the old 60 kB over the budget
+    assert not old.exists() and cache._path(KEY).exists()
+
+
+@pytest.mark.parametrize("text", ["lots", "0", "-5", "nan", "inf", "10 MB"])
+def test_a_budget_that_is_not_a_positive_number_is_an_error(tmp_path, monkeypatch, text):
+    monkeypatch.setenv("BEVGRAPH_CACHE_MAX_MB", text)
+    with pytest.raises(InputError, match=r"^BEVGRAPH_CACHE_MAX_MB=.*not a positive number of megabytes"):
+        ResultCache(tmp_path)
+    ResultCache(None)  # memory only: no budget to read
+
+
+def test_a_budget_in_megabytes(tmp_path, monkeypatch):
+    monkeypatch.setenv("BEVGRAPH_CACHE_MAX_MB", " 0.5 ")
+    assert ResultCache(tmp_path).max_bytes == 2**19
+    monkeypatch.delenv("BEVGRAPH_CACHE_MAX_MB")
+    assert ResultCache(tmp_path).max_bytes == cache_module.DEFAULT_MAX_MB * 2**20
+
+
+def test_a_cache_folder_that_is_a_file_is_an_error(tmp_path):
+    file = tmp_path / "passwd"
+    file.write_text("root:x:0:0\n")
+    with pytest.raises(InputError, match="is a file"):
+        ResultCache(file)
+    with pytest.raises(InputError, match="is under the file"):
+        ResultCache(file / "bevgraph")
+
+
+@pytest.mark.parametrize("variable, value, message", [
+    ("BEVGRAPH_CACHE_MAX_MB", "lots", "BEVGRAPH_CACHE_MAX_MB='lots': not a positive number of megabytes"),
+    ("BEVGRAPH_CACHE_DIR", "{file}", "is a file; set BEVGRAPH_CACHE_DIR to a folder or use --no-cache"),
+])
+def test_cache_settings_that_cannot_work_are_one_line(cli, tmp_path, monkeypatch, variable, value, message):
+    file = tmp_path / "passwd"
+    file.write_text("root:x:0:0\n")
+    monkeypatch.setenv(variable, value.format(file=file))
+    code, out, err = cli("eval")
+    assert code == 2 and message in err and err.count("\n") == 1 and out == ""
