@@ -126,7 +126,8 @@ class DaskExecutor:
         try:
             while pending:
                 try:
-                    done, pending = wait_any(pending, timeout=DASK_POLL, return_when="FIRST_COMPLETED")
+                    with self.client.as_current():  # distributed.wait uses the current client
+                        done, pending = wait_any(pending, timeout=DASK_POLL, return_when="FIRST_COMPLETED")
                 except TimeoutError:  # nothing finished: is anyone still working?
                     if self._workers() > 0:
                         alone_since = None
@@ -134,9 +135,9 @@ class DaskExecutor:
                         alone_since = time.monotonic()
                     elif time.monotonic() - alone_since >= timeout:
                         raise WorkerError(
-                            f"the Dask cluster at {self.address} has had no workers for {timeout:g} s, "
-                            f"{len(pending)} of {len(futures)} batches unfinished; the rows written so far "
-                            f"are kept (start workers, or wait longer with {NO_WORKER_ENV}=SECONDS)") from None
+                            f"the Dask cluster at {self.address} has had no workers for {timeout:g} s "
+                            f"({len(pending)} of {len(futures)} batches unfinished); start workers, or "
+                            f"wait longer with {NO_WORKER_ENV}=SECONDS") from None
                     continue
                 alone_since = None
                 for future in done:
