@@ -9,7 +9,8 @@ the rest of the value. It is read with ``allow_pickle=False`` and decoded from J
 in a shared folder cannot run code in the reader's process. A value is made of None, bool,
 int, float, str, numpy arrays and scalars (not of object dtype), lists, tuples, dicts with str
 keys, and dataclasses defined in this package (stored as ``module:qualname`` and their fields;
-only such classes are rebuilt). A value of any other type is kept in memory only.
+only such classes, of modules already imported, are rebuilt). A value of any other type is
+kept in memory only.
 
 Reading verifies the entry: a file that cannot be decoded, holds another key (copied or
 renamed), or names a class outside this package is a miss, deleted and recomputed. Writes are
@@ -21,10 +22,10 @@ folder that is a file are one-line :class:`InputError`\\ s when the cache is cre
 from __future__ import annotations
 
 import hashlib
-import importlib
 import json
 import math
 import os
+import sys
 import tempfile
 from collections import OrderedDict
 from dataclasses import fields, is_dataclass
@@ -152,10 +153,9 @@ def _package_dataclass(path: str) -> type:
     module, _, qualname = path.partition(":")
     if not (module == PACKAGE or module.startswith(PACKAGE + ".")) or not qualname:
         raise CorruptEntry(f"a class outside {PACKAGE}: {path}")
-    try:
-        cls: Any = importlib.import_module(module)
-    except ImportError:
-        raise CorruptEntry(f"no module {module}") from None
+    cls: Any = sys.modules.get(module)  # never imported on a file's word: importing runs code
+    if cls is None:
+        raise CorruptEntry(f"module {module} is not loaded")
     for part in qualname.split("."):
         cls = getattr(cls, part, None)
     if not (isinstance(cls, type) and is_dataclass(cls)

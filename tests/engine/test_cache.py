@@ -2,10 +2,14 @@
 only its own key, nothing in a cache file can run code, settings that cannot work are errors."""
 from __future__ import annotations
 
+import json
 import math
 import os
 import pickle
 import shutil
+import subprocess
+import sys
+import textwrap
 from dataclasses import dataclass, fields, is_dataclass
 
 import numpy as np
@@ -117,7 +121,8 @@ def test_a_value_the_format_cannot_hold_stays_in_memory(tmp_path, value):
 
 
 def test_final_designs_come_back_from_disk_identical(tmp_path, monkeypatch, final_designs):
-    """A real corrected and legacy evaluation into a disk cache, read back by new sessions."""
+    """A real corrected and legacy evaluation into a disk cache, read back by new sessions and
+    by another process."""
     monkeypatch.setenv("BEVGRAPH_CACHE_DIR", str(tmp_path))
     for profile, expensive in EXPENSIVE.items():
         first = bevgraph.load(None, profile)
@@ -129,6 +134,23 @@ def test_final_designs_come_back_from_disk_identical(tmp_path, monkeypatch, fina
         assert [again.session.origin(n) for n in expensive] == ["cache"] * len(expensive)
         assert again.session.cache.hits == len(expensive) and again.session.cache.misses == 0
     assert len(list(tmp_path.rglob("*.npz"))) == sum(len(e) for e in EXPENSIVE.values())
+    # another process: its classes are imported by the model, not by the cache files
+    script = textwrap.dedent("""
+        import json, sys, bevgraph
+        out = {}
+        for profile, names in json.loads(sys.argv[1]).items():
+            m = bevgraph.load(None, profile)
+            outputs = {n: repr(m.value(n)) for n in m.outputs()}
+            out[profile] = {"origins": [m.session.origin(n) for n in names], "outputs": outputs}
+        print(json.dumps(out))
+        """)
+    done = subprocess.run([sys.executable, "-c", script, json.dumps(EXPENSIVE)], capture_output=True, text=True,
+                          env={**os.environ, "BEVGRAPH_CACHE_DIR": str(tmp_path)}, timeout=300)
+    assert done.returncode == 0, done.stderr
+    for profile, seen in json.loads(done.stdout).items():
+        assert seen["origins"] == ["cache"] * len(EXPENSIVE[profile])
+        m = bevgraph.load(None, profile, cache=False)
+        assert seen["outputs"] == {n: repr(m.value(n)) for n in m.outputs()}
 
 
 def test_an_entry_under_another_keys_name_is_a_miss_and_removed(tmp_path):
