@@ -240,10 +240,22 @@ def positive_from_env(variable: str, default: float, unit: str) -> float:
     return number
 
 
+def _discard(path: Path) -> None:
+    try:
+        path.unlink(missing_ok=True)
+    except OSError:  # not ours to delete: it stays a miss
+        pass
+
+
 def _check_folder(folder: Path) -> None:
-    """A cache folder that is (or lies under) a file cannot work: say so now, not as a silent miss."""
+    """A cache folder that is (or lies under) a file cannot work: say so now, not as a silent miss.
+    (One that cannot be written is not an error: results then stay in memory.)"""
     for path in (folder, *folder.parents):
-        if path.exists():
+        try:
+            exists = path.exists()
+        except OSError:  # cannot look (no permission): writes will tell
+            return
+        if exists:
             if not path.is_dir():
                 where = "is a file" if path == folder else f"is under the file {path}"
                 raise InputError(f"cache folder {folder} {where}; set BEVGRAPH_CACHE_DIR to a folder "
@@ -279,10 +291,10 @@ class ResultCache:
             path = self._path(key)
             try:
                 value = _read_entry(path, key)
-            except FileNotFoundError:
+            except OSError:  # none, or not ours to read (a shared folder): a miss, kept
                 pass
             except Exception:  # corrupt, foreign or another key's entry (anything a file can make
-                path.unlink(missing_ok=True)  # numpy or json raise): drop it and recompute
+                _discard(path)  # numpy or json raise): drop it and recompute
             else:
                 try:
                     os.utime(path)  # mark as recently used for the size budget
@@ -300,8 +312,8 @@ class ResultCache:
             return
         try:
             members = encode_entry(key, value)
-        except Unencodable:
-            return  # a type the disk format does not hold: the value stays in memory
+        except (Unencodable, RecursionError):
+            return  # a type (or a nesting) the disk format does not hold: the value stays in memory
         path = self._path(key)
         tmp = None
         try:
@@ -315,10 +327,7 @@ class ResultCache:
         except OSError:
             # an unwritable cache must not stop a computation; the value is still in memory
             if tmp is not None:
-                try:
-                    os.unlink(tmp)
-                except OSError:
-                    pass
+                _discard(Path(tmp))
 
     def _account(self, size: int) -> None:
         """Prune once per tenth of the budget written (and at the first write of a process)."""
