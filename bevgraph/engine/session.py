@@ -95,6 +95,19 @@ class Session:
             self._given[canonical] = (value, origin)
             self._forget(canonical)
 
+    def given(self, name: str) -> tuple[Any, str] | None:
+        """The (value, origin) a node was given, None when it has its default or formula."""
+        return self._given.get(self.graph.resolve(name))
+
+    def restore(self, name: str, given: tuple[Any, str] | None) -> None:
+        """Put back what ``given`` returned earlier (None: the default or formula again)."""
+        canonical = self.graph.resolve(name)
+        if given is None:
+            self._given.pop(canonical, None)
+        else:
+            self._given[canonical] = given
+        self._forget(canonical)
+
     def origin_of_given(self, name: str) -> str | None:
         """Where a value given to the node came from (``--set``, a model file ...), None if not given."""
         given = self._given.get(self.graph.resolve(name))

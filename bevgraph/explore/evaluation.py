@@ -154,7 +154,8 @@ class DesignEvaluator:
         self.cheap = [n for n in outputs if not model.graph.needs_expensive(n)]
         self.costly = [n for n in outputs if n not in self.cheap]
         self.checks = [n for n in self.cheap + self.costly if model.graph.is_check(n)]
-        self.current: dict[str, Any] = {}
+        self.current: dict[str, Any] = {}   # what this evaluator set, by canonical name
+        self.baseline: dict[str, Any] = {}  # what those inputs were before (Session.given)
 
     def columns(self, inputs: Iterable[str]) -> list[str]:
         return ["design", *inputs, *self.outputs, *STATUS_COLUMNS]
@@ -183,13 +184,20 @@ class DesignEvaluator:
         return row
 
     def apply(self, values: dict[str, Any]) -> None:
-        """Set the values that differ from the session's (the rest of its values stay valid)."""
-        try:
-            self.model.set({k: v for k, v in values.items() if self.current.get(k, _MISSING) != v}, origin="sweep")
-        except BevgraphError:
-            self.current = {}  # the session may hold part of the change; set everything next time
-            raise
-        self.current.update(values)
+        """Set the design's values where they differ from the session's (the rest of its values
+        stay valid); an input that an earlier design set and this one does not goes back to the
+        model's own value, so designs of different drivers never leak into each other."""
+        session = self.model.session
+        wanted = {self.model.graph.resolve(k): v for k, v in values.items()}
+        for name in [n for n in self.current if n not in wanted]:
+            session.restore(name, self.baseline.pop(name))
+            del self.current[name]
+        changed = {k: v for k, v in wanted.items() if self.current.get(k, _MISSING) != v}
+        for name in changed:
+            if name not in self.baseline:
+                self.baseline[name] = session.given(name)
+        self.model.set(changed, origin="sweep")  # all or nothing: a bad value changes none
+        self.current.update(changed)
 
     def _evaluate(self, index: int, values: dict[str, Any]) -> dict[str, Any]:
         m, g = self.model, self.model.graph
