@@ -15,10 +15,14 @@ from dataclasses import dataclass, fields, is_dataclass
 import numpy as np
 import pytest
 
+from toy_model import CALLS
+
 import bevgraph
 from bevgraph.engine import cache as cache_module
-from bevgraph.engine.cache import ResultCache, decode_entry, encode_entry
+from bevgraph.engine.cache import ResultCache, cache_key, decode_entry, encode_entry
 from bevgraph.engine.errors import InputError
+from bevgraph.engine.graph import Graph
+from bevgraph.engine.session import Session
 from bevgraph.explore import evaluation
 from bevgraph.explore.rail_sizing import SectionChoice
 
@@ -303,3 +307,52 @@ def test_cache_settings_that_cannot_work_are_one_line(cli, tmp_path, monkeypatch
     monkeypatch.setenv(variable, value.format(file=file))
     code, out, err = cli("eval")
     assert code == 2 and message in err and err.count("\n") == 1 and out == ""
+
+
+# -- on the engine's toy graph
+
+def test_cache_hit_miss_and_si_normalisation(toy, tmp_path):
+    g = Graph(toy, "legacy")
+    s1 = Session(g, ResultCache(tmp_path))
+    s1.raw("reach")
+    assert CALLS.count("reach_legacy") == 1
+    s2 = Session(g, ResultCache(tmp_path))  # a new process: disk hit
+    s2.assign("capacity", "40000 Wh", "--set")
+    s2.raw("reach")
+    assert CALLS.count("reach_legacy") == 1
+    assert s2.origin("reach") == "cache"
+    s2.assign("capacity", "41 kWh", "--set")
+    s2.raw("reach")
+    assert CALLS.count("reach_legacy") == 2
+
+
+def test_cache_key_depends_on_profile_and_version():
+    base = cache_key("reach", "1", "legacy", {"m": 1.0})
+    assert base != cache_key("reach", "2", "legacy", {"m": 1.0})
+    assert base != cache_key("reach", "1", "corrected", {"m": 1.0})
+    assert base == cache_key("reach", "1", "legacy", {"m": 1.0 + 0.0})
+
+
+def test_corrupt_cache_entry_is_recomputed(toy, tmp_path):
+    g = Graph(toy, "legacy")
+    Session(g, ResultCache(tmp_path)).raw("reach")
+    entries = list(tmp_path.rglob("*.npz"))
+    assert len(entries) == 1
+    entries[0].write_bytes(b"not an entry")
+    s = Session(g, ResultCache(tmp_path))
+    assert s.raw("reach") == pytest.approx(160.0)
+    assert s.origin("reach") == "computed"
+    assert ResultCache(tmp_path).get(entries[0].stem) == (True, pytest.approx(160.0))  # rewritten whole
+
+
+# -- units
+
+def test_disk_cache_stays_within_its_budget(tmp_path):
+    import numpy as np
+    cache = ResultCache(tmp_path, max_bytes=200_000)
+    for i in range(20):
+        cache.put(f"{i:064x}", np.full(5000, float(i)))  # ~40 kB each
+    total = sum(p.stat().st_size for p in tmp_path.rglob("*.npz"))
+    assert total <= 200_000 + 45_000  # pruned back under the budget (checked every tenth of it)
+    hit, value = ResultCache(tmp_path).get(f"{19:064x}")  # the newest survive
+    assert hit and value[0] == 19.0
