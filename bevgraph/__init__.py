@@ -5,6 +5,10 @@
     m.set(battery_capacity="40 kWh")
     m["profit"]            # a pint Quantity
     m.explain("profit")    # the dependency tree as data
+    m.sensitivity("profit", wrt=["battery_capacity"])       # a pandas DataFrame
+    m.uncertainty("profit", {"battery_energy_cost": "normal(145, 20)"}).summary
+
+``load`` returns the engine's Model with the what-if verbs (``explore.whatif.WhatIfModel``).
 
 Layers (each imports only those below it): ``cli`` > ``explore`` > ``api`` > ``vehicle`` >
 ``engine`` and ``solvers``. The names here load lazily, so importing ``bevgraph.engine``
@@ -12,8 +16,9 @@ alone does not import the BEV model.
 """
 from __future__ import annotations
 
-_EXPORTS = {"load": "api", "compare": "api", "Model": "engine.model", "node": "engine.node",
-            "Input": "engine.node", "requires": "engine.node", "Quantity": "engine.units",
+_EXPORTS = {"load": "explore.whatif", "compare": "api", "sensitivity": "explore.sensitivity",
+            "uncertainty": "explore.uncertainty", "pareto_front": "explore.pareto", "Model": "engine.model",
+            "node": "engine.node", "Input": "engine.node", "requires": "engine.node", "Quantity": "engine.units",
             "ureg": "engine.units", "BevgraphError": "engine.errors"}
 
 __all__ = sorted(_EXPORTS)

@@ -98,9 +98,19 @@ def register(group: click.Group) -> None:
     @click.argument("results", type=click.Path(dir_okay=False))
     @click.option("--top", type=click.IntRange(min=1), default=5, show_default=True, help="How many best designs to list.")
     @click.option("--by", "by", multiple=True, help="Group by this column (repeatable; default: configuration, motor).")
-    def summary(results, top, by):
-        """The best feasible designs of a sweep, overall and per configuration and motor."""
-        _print_summary(Path(results), top, list(by) or None)
+    @click.option("--pareto", metavar="NAME:max|min,...",
+                  help="Instead, the Pareto front of the feasible designs, e.g. profit:max,range:max.")
+    @click.option("--format", "fmt", type=click.Choice(["text", "csv"]), default="text", show_default=True,
+                  help="csv (with --pareto): the front's rows with the file's columns.")
+    def summary(results, top, by, pareto, fmt):
+        """The best feasible designs of a sweep, overall and per configuration and motor (or its
+        Pareto front)."""
+        if pareto:
+            _print_front(Path(results), pareto, fmt)
+        elif fmt == "csv":
+            raise click.UsageError("--format csv lists a Pareto front: give --pareto too")
+        else:
+            _print_summary(Path(results), top, list(by) or None)
 
     @group.command("size-rail")
     @model_options(set_help="Set an input for every design (repeatable).")
@@ -216,14 +226,15 @@ def register(group: click.Group) -> None:
     @click.option("--hue", help="One colour per value of this column.")
     @click.option("--facet", help="One panel per value of this column.")
     @click.option("--where", multiple=True, metavar="NAME=VALUE", help="Only the designs with this value (repeatable).")
+    @click.option("--pareto", metavar="NAME:max|min,...", help="Ring the Pareto front's designs, e.g. profit:max,range:max.")
     @click.option("--out", required=True, type=click.Path(dir_okay=False), help="Image file, e.g. profit.png.")
-    def plot(results, x, y, hue, facet, where, out):
+    def plot(results, x, y, hue, facet, where, pareto, out):
         """Plot a results table: feasible designs filled, infeasible hollow."""
         from ..explore.plot import plot as draw
         from ..explore.recorder import read_meta
 
         path = Path(results)
-        written = draw(_read(path), read_meta(path), out, x, y, hue=hue, facet=facet, where=where)
+        written = draw(_read(path), read_meta(path), out, x, y, hue=hue, facet=facet, where=where, pareto=pareto)
         click.echo(f"wrote {written}")
 
 
@@ -267,3 +278,10 @@ def _print_summary(path: Path, top: int, by):
     click.echo(summarize(_read(path), read_meta(path), top=top, by=by))
 
 
+def _print_front(path: Path, objectives: str, fmt: str):
+    from ..explore.pareto import front_csv, front_text, parse_objectives
+    from ..explore.recorder import read_meta
+
+    frame = _read(path)
+    parsed = parse_objectives(objectives, list(frame.columns))
+    click.echo(front_csv(path, frame, parsed) if fmt == "csv" else front_text(frame, read_meta(path), parsed))

@@ -13,6 +13,7 @@ from typing import Any, Sequence
 
 from ..engine.errors import InputError
 from ..engine.graph import closest
+from .pareto import parse_objectives, pareto_front
 from .summary import label
 
 MAX_PANELS = 36
@@ -46,17 +47,41 @@ def apply_where(frame, conditions: Sequence[str]):
     return frame
 
 
-def plot(frame, meta: dict[str, Any], out: str | Path, x: str, y: str, hue: str | None = None,
-         facet: str | None = None, where: Sequence[str] = (), title: str | None = None) -> Path:
-    """Write the plot to ``out`` (PNG, or any format matplotlib knows by its suffix)."""
+def _matplotlib():
     try:
         import matplotlib
 
         matplotlib.use("Agg")
-        from matplotlib.figure import Figure
-        from matplotlib.lines import Line2D
     except ImportError:
-        raise InputError("plot needs matplotlib: pip install matplotlib") from None
+        raise InputError("plotting needs matplotlib: pip install matplotlib") from None
+    return matplotlib
+
+
+def new_figure(**kw):
+    """A matplotlib Figure on the Agg backend (no display needed), constrained layout."""
+    _matplotlib()
+    from matplotlib.figure import Figure
+
+    return Figure(constrained_layout=True, **kw)
+
+
+def save_figure(fig, out: str | Path, dpi: int = 110) -> Path:
+    """Write the figure (PNG, or any format matplotlib knows by the suffix); one-line errors."""
+    out = Path(out)
+    try:
+        fig.savefig(out, dpi=dpi)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot write {out}: {exc}") from None
+    return out
+
+
+def plot(frame, meta: dict[str, Any], out: str | Path, x: str, y: str, hue: str | None = None,
+         facet: str | None = None, where: Sequence[str] = (), title: str | None = None,
+         pareto: str | None = None) -> Path:
+    """Write the plot to ``out`` (PNG, or any format matplotlib knows by its suffix); ``pareto``
+    (``profit:max,range:max``) rings the front's designs, joined when they are x and y."""
+    matplotlib = _matplotlib()
+    from matplotlib.lines import Line2D
     import numpy as np
 
     x, y = _column(frame, x, "--x"), _column(frame, y, "--y")
@@ -77,12 +102,14 @@ def plot(frame, meta: dict[str, Any], out: str | Path, x: str, y: str, hue: str 
         raise InputError(f"--hue {hue}: {len(hues)} values; at most {MAX_HUES} colours")
     cols = min(3, len(panels))
     rows = math.ceil(len(panels) / cols)
-    fig = Figure(figsize=(4.6 * cols + 1.6, 3.6 * rows + 0.8), constrained_layout=True)
+    fig = new_figure(figsize=(4.6 * cols + 1.6, 3.6 * rows + 0.8))
     axes = fig.subplots(rows, cols, sharex=True, sharey=True, squeeze=False).ravel()
     cmap = matplotlib.colormaps["viridis" if hue and frame[hue].dtype.kind in "fiu" else "tab10"]
     colours = {h: cmap(i / max(len(hues) - 1, 1)) if cmap.name == "viridis" else cmap(i % 10) for i, h in enumerate(hues)}
     feasible = frame["feasible"] == True if "feasible" in frame.columns else np.ones(len(frame), bool)  # noqa: E712
     others = [c for c in meta.get("inputs", []) if c in frame.columns and c not in (x, hue, facet)]
+    objectives = parse_objectives(pareto, list(frame.columns)) if pareto else []
+    front = pareto_front(frame, objectives) if objectives else frame.iloc[:0]
     for ax, panel in zip(axes, panels):
         part = frame if facet is None else frame[frame[facet] == panel]
         for h in hues:
@@ -97,6 +124,11 @@ def plot(frame, meta: dict[str, Any], out: str | Path, x: str, y: str, hue: str 
             good, bad = sub[ok.loc[sub.index]], sub[~ok.loc[sub.index]]
             ax.plot(good[x], good[y], "o", color=colour, ms=4.5, label=None)
             ax.plot(bad[x], bad[y], "o", mfc="none", mec=colour, ms=4.5, alpha=0.55)
+        if objectives:
+            mine = (front if facet is None else front[front[facet] == panel]).sort_values(x)
+            joined = {o.column for o in objectives} == {x, y}
+            ax.plot(mine[x], mine[y], "-" if joined else "", color="black", lw=1.0, marker="o", ms=8,
+                    mfc="none", mec="black", mew=1.3, zorder=5)
         if facet:
             ax.set_title(f"{facet} = {_text(panel)}", fontsize=10)
         ax.grid(True, alpha=0.3)
@@ -109,17 +141,15 @@ def plot(frame, meta: dict[str, Any], out: str | Path, x: str, y: str, hue: str 
     handles = [Line2D([], [], marker="o", ls="-", color=colours[h], label=_text(h)) for h in hues if h is not None]
     handles += [Line2D([], [], marker="o", ls="", color="0.3", label="feasible"),
                 Line2D([], [], marker="o", ls="", mfc="none", mec="0.3", alpha=0.6, label="infeasible")]
+    if objectives:
+        handles.append(Line2D([], [], marker="o", ms=8, ls="", mfc="none", mec="black", mew=1.3,
+                              label=f"Pareto front ({len(front)})"))
     fig.legend(handles=handles, title=label(hue, units) if hue else None, loc="outside right upper", fontsize=9)
     head = title or f"{y} against {x}" + (f" by {hue}" if hue else "")
     where_text = ", ".join(where)
     source = " ".join(str(meta[k]) for k in ("model", "profile") if meta.get(k))
     fig.suptitle(head + (f" ({where_text})" if where_text else "") + (f" - {source}" if source else ""), fontsize=11)
-    out = Path(out)
-    try:
-        fig.savefig(out, dpi=110)
-    except (OSError, ValueError) as exc:
-        raise InputError(f"cannot write {out}: {exc}") from None
-    return out
+    return save_figure(fig, out)
 
 
 def _order(value):

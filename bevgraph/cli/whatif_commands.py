@@ -1,0 +1,135 @@
+"""The what-if commands: sensitivity and uncertainty (docs/whatif.md).
+
+The drivers import lazily, so ``bevgraph eval`` does not pay for pandas or scipy.stats.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from ..engine.cache import default_cache_dir
+from ..engine.errors import InputError
+from .explore_commands import _terminate_as_interrupt, parallel_options
+from .options import model_options, no_cache_option, open_model, parse_sets
+
+
+def parse_step(text: str) -> float:
+    """``1%`` or ``0.01`` -> 0.01."""
+    raw = text.strip()
+    percent = raw.endswith("%")
+    try:
+        value = float(raw.rstrip("%").strip())
+    except ValueError:
+        raise InputError(f"--step {text!r}: give a relative step such as 1% or 0.01") from None
+    value = value / 100 if percent else value
+    if not 0 < value < 1:
+        raise InputError(f"--step {text!r}: the relative step must lie between 0 and 100 %")
+    return value
+
+
+def _split(items: tuple[str, ...]) -> list[str]:
+    return [v.strip() for item in items for v in item.split(",") if v.strip()]
+
+
+def register(group: click.Group) -> None:
+    """Add the what-if commands to ``group``."""
+    group.add_command(sensitivity)
+    group.add_command(uncertainty)
+
+
+@click.command()
+@click.argument("outputs", nargs=-1, required=True)
+@model_options
+@no_cache_option
+@click.option("--wrt", "wrt", multiple=True, metavar="NAME",
+              help="Perturb this input (repeatable or comma list; default: every input the outputs depend on).")
+@click.option("--wrt-tag", "wrt_tag", multiple=True, metavar="TAG",
+              help="Perturb the inputs with this tag, role or using subsystem: design, parameter, layout, cost, "
+                   "profit (the market model), mass ... (repeatable).")
+@click.option("--step", default="1%", show_default=True, help="Relative step h of the central difference x(1±h).")
+@click.option("--top", type=click.IntRange(min=1), help="List only the N inputs of largest |elasticity| per output.")
+@click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table", show_default=True)
+@click.option("--plot", "plot_file", type=click.Path(dir_okay=False), help="Also draw a tornado figure, e.g. tornado.png.")
+def sensitivity(outputs, model, profile, sets, no_cache, wrt, wrt_tag, step, top, fmt, plot_file):
+    """Derivative and elasticity of OUTPUTS with respect to each input, by central differences
+    through the graph (a check is replaced by its margin; a choice input lists its alternatives)."""
+    from ..explore.sensitivity import records, sensitivity as run, text_report, tornado
+
+    m = open_model(model, profile, sets, no_cache)
+    h = parse_step(step)
+    cache = m.session.cache
+    hits, misses = cache.hits, cache.misses
+    frame = run(m, list(outputs), wrt=_split(wrt) or None, wrt_tag=_split(wrt_tag) or None, step=h)
+    runs, reused = cache.misses - misses, cache.hits - hits
+    if top is not None:
+        frame = _top(frame, top)
+    if fmt == "json":
+        click.echo(json.dumps({"model": m.name, "profile": m.profile, "step": h,
+                               "cache": {"expensive_runs": runs, "reused": reused},
+                               "sensitivities": records(frame)}, indent=2))
+    elif fmt == "csv":
+        click.echo(frame.to_csv(index=False).rstrip("\n"))
+    else:
+        inputs = frame["input"].nunique()
+        click.echo(f"{m.name} [{m.profile}]: sensitivities to {inputs} inputs, central differences x(1±h), "
+                   f"h = {100 * h:g} %")
+        click.echo("elasticity: % change of the output per % change of the input\n")
+        click.echo(text_report(frame))
+        click.echo(f"\nexpensive nodes run: {runs} (result-cache misses), reused from the cache: {reused}")
+    if plot_file:
+        written = tornado(frame, plot_file, title=f"{m.name} [{m.profile}], h = {100 * h:g} %")
+        click.echo(f"wrote {written}", err=fmt != "table")
+
+
+def _top(frame, n: int):
+    """Per output, the n continuous rows of largest |elasticity| (the frame is sorted so), and every choice row."""
+    continuous = frame[frame["alternative"].isna()].groupby("output", sort=False).head(n)
+    return frame.loc[sorted({*continuous.index, *frame[frame["alternative"].notna()].index})]
+
+
+@click.command()
+@click.argument("outputs", nargs=-1, required=True)
+@model_options(set_help="Set an input for every sample (repeatable).")
+@click.option("--dist", "dists", multiple=True, required=True, metavar="NAME=FAMILY(ARGS)",
+              help="An uncertain input: normal(MEAN,SD), uniform(LO,HI), triangular(LO,MODE,HI) or "
+                   "lognormal(MEAN,SD); values with units, a bare number in the input's unit (repeatable).")
+@click.option("--samples", type=click.IntRange(min=1, max=10_000_000), default=1000, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the sample design.")
+@click.option("--design", type=click.Choice(["lhs", "sobol", "random"]), default="lhs", show_default=True,
+              help="Latin hypercube, scrambled Sobol (best with a power of 2 samples) or plain random.")
+@click.option("--out", type=click.Path(dir_okay=False), help="Record every sample in this CSV (resumable).")
+@click.option("--resume", is_flag=True, help="Skip the samples already in --out and add the rest.")
+@click.option("--overwrite", is_flag=True, help="Replace an existing --out.")
+@click.option("--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True)
+@click.option("--plot", "plot_file", type=click.Path(dir_okay=False), help="Also draw the histograms, e.g. hist.png.")
+@parallel_options
+def uncertainty(outputs, model, profile, sets, dists, samples, seed, design, out, resume, overwrite, fmt, plot_file,
+                workers, scheduler, no_cache):
+    """Monte Carlo of OUTPUTS over uncertain inputs: mean, std, 5/50/95 % quantiles, and the
+    probability that each requirement (and all) pass."""
+    from ..explore.evaluation import Job
+    from ..explore.executors import default_workers
+    from ..explore.uncertainty import histograms, text_report, uncertainty as run
+
+    m = open_model(model, profile, sets)
+    job = Job.create(model, m.profile, parse_sets(sets), None if no_cache else default_cache_dir())
+    try:
+        with _terminate_as_interrupt():
+            result = run(m, list(outputs), list(dists), samples=samples, seed=seed, design=design,
+                         workers=workers or default_workers(), scheduler=scheduler, out=out, resume=resume,
+                         overwrite=overwrite, job=job)
+    except KeyboardInterrupt:
+        where = f"; the samples so far are in {out}, the same command with --resume finishes it" if out else ""
+        click.echo(f"bevgraph: interrupted{where}", err=True)
+        raise SystemExit(130) from None
+    if fmt == "json":
+        click.echo(json.dumps(result.as_json(m.name, m.profile), indent=2))
+    else:
+        click.echo(text_report(result, f"{m.name} [{m.profile}]"))
+        if out:
+            click.echo(f"samples in {Path(out)}")
+    if plot_file:
+        written = histograms(result, plot_file, title=f"{m.name} [{m.profile}]")
+        click.echo(f"wrote {written}", err=fmt != "table")
