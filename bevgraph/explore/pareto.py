@@ -93,7 +93,7 @@ def front_text(frame, meta: dict[str, Any], objectives: Sequence[Objective]) -> 
     rows = [[str(int(r["design"])), *(r[c] for c in inputs), *(r[c] for c in shown)] for _, r in front.iterrows()]
     n_feasible = len(feasible_rows(frame))
     what = ", ".join(f"{o.column} ({'maximised' if o.sense == 'max' else 'minimised'})" for o in objectives)
-    head = f"Pareto front of {n_feasible} feasible designs (of {len(frame)}) for {what}: {len(front)} designs"
+    head = f"Pareto front of {n_feasible} feasible designs (of {len(frame)}) for {what}: {len(front)} design{'' if len(front) == 1 else 's'}"
     return "\n".join([head, "", text_table(headers, rows) if rows else "(no feasible design)"])
 
 

@@ -127,7 +127,7 @@ def plot(frame, meta: dict[str, Any], out: str | Path, x: str, y: str, hue: str 
         if objectives:
             mine = (front if facet is None else front[front[facet] == panel]).sort_values(x)
             joined = {o.column for o in objectives} == {x, y}
-            ax.plot(mine[x], mine[y], "-" if joined else "", color="black", lw=1.0, marker="o", ms=8,
+            ax.plot(mine[x], mine[y], ls="-" if joined else "none", color="black", lw=1.0, marker="o", ms=8,
                     mfc="none", mec="black", mew=1.3, zorder=5)
         if facet:
             ax.set_title(f"{facet} = {_text(panel)}", fontsize=10)
@@ -144,7 +144,7 @@ def plot(frame, meta: dict[str, Any], out: str | Path, x: str, y: str, hue: str 
     if objectives:
         handles.append(Line2D([], [], marker="o", ms=8, ls="", mfc="none", mec="black", mew=1.3,
                               label=f"Pareto front ({len(front)})"))
-    fig.legend(handles=handles, title=label(hue, units) if hue else None, loc="outside right upper", fontsize=9)
+    fig.legend(handles=handles, title=label(hue, units) if hue else None, loc="outside right center", fontsize=9)
     head = title or f"{y} against {x}" + (f" by {hue}" if hue else "")
     where_text = ", ".join(where)
     source = " ".join(str(meta[k]) for k in ("model", "profile") if meta.get(k))
