@@ -353,7 +353,8 @@ def _result(model, rows, columns, outputs, dists, seed, design) -> UncertaintyRe
         values = ok[name].to_numpy(dtype=float)
         values = values[~np.isnan(values)]
         if len(values):
-            stats[name] = {"mean": float(np.mean(values)), "std": float(np.std(values, ddof=1)) if len(values) > 1 else math.nan,
+            spread = 0.0 if np.ptp(values) == 0 else float(np.std(values, ddof=1))  # a constant: 0, not rounding noise
+            stats[name] = {"mean": float(np.mean(values)), "std": spread if len(values) > 1 else math.nan,
                            **{k: float(np.quantile(values, q)) for k, q in QUANTILES.items()}}
         else:
             stats[name] = {k: math.nan for k in ("mean", "std", *QUANTILES)}
@@ -416,7 +417,9 @@ def histograms(result: UncertaintyResult, out: str | Path, title: str = "", bins
                 ax.axvline(stats[key], color="0.2", ls=style, lw=1, label={"p50": "median", "p5": "5 % / 95 %"}.get(key))
         ax.set_xlabel(label(name, {name: stats["unit"]}))
         ax.set_ylabel("samples")
-        ax.set_title(f"{name}: mean {stats['mean']:.4g}, std {stats['std']:.3g}", fontsize=9)
+        unit = f" {fmt_unit(stats['unit'])}".rstrip()
+        spread = "constant: the distributions do not reach it" if stats["std"] == 0 else f"std {stats['std']:.3g}{unit}"
+        ax.set_title(f"{name}: mean {stats['mean']:.4g}{unit}, {spread}", fontsize=9)
         ax.grid(True, alpha=0.3)
     if names:
         axes[0].legend(fontsize=7, loc="upper right")
@@ -425,6 +428,9 @@ def histograms(result: UncertaintyResult, out: str | Path, title: str = "", bins
     ax.barh(range(len(checks)), 100 * checks.to_numpy(), color=["tab:green" if p >= 0.95 else "tab:orange" if p >= 0.5
                                                                 else "tab:red" for p in checks])
     ax.set_yticks(range(len(checks)), list(checks.index), fontsize=7)
+    for i, p in enumerate(checks):
+        ax.annotate(f"{100 * p:.1f} %", (100 * p, i), xytext=(-3, 0), textcoords="offset points", ha="right",
+                    va="center", fontsize=7, color="white")
     ax.set_xlim(0, 100)
     ax.invert_yaxis()
     ax.set_xlabel("P(pass) [%]")
