@@ -47,8 +47,8 @@ def register(group: click.Group) -> None:
               help="Perturb this input (repeatable or comma list; default: every input the outputs depend on).")
 @click.option("--wrt-tag", "wrt_tag", multiple=True, metavar="TAG",
               help="Perturb the inputs with this tag, role or using subsystem: design, parameter, layout, cost, "
-                   "profit (the market model), mass ... (repeatable).")
-@click.option("--step", default="1%", show_default=True, help="Relative step h of the central difference x(1±h).")
+                   "market, mass ... (repeatable).")
+@click.option("--step", default="1%", show_default=True, metavar="H", help="Relative step h of the central difference x(1±h).")
 @click.option("--top", type=click.IntRange(min=1), help="List only the N inputs of largest |elasticity| per output.")
 @click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table", show_default=True)
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), help="Also draw a tornado figure, e.g. tornado.png.")
@@ -63,6 +63,7 @@ def sensitivity(outputs, model, profile, sets, no_cache, wrt, wrt_tag, step, top
     hits, misses = cache.hits, cache.misses
     frame = run(m, list(outputs), wrt=_split(wrt) or None, wrt_tag=_split(wrt_tag) or None, step=h)
     runs, reused = cache.misses - misses, cache.hits - hits
+    inputs = frame["input"].nunique()
     if top is not None:
         frame = _top(frame, top)
     if fmt == "json":
@@ -72,7 +73,6 @@ def sensitivity(outputs, model, profile, sets, no_cache, wrt, wrt_tag, step, top
     elif fmt == "csv":
         click.echo(frame.to_csv(index=False).rstrip("\n"))
     else:
-        inputs = frame["input"].nunique()
         click.echo(f"{m.name} [{m.profile}]: sensitivities to {inputs} inputs, central differences x(1±h), "
                    f"h = {100 * h:g} %")
         click.echo("elasticity: % change of the output per % change of the input\n")

@@ -17,7 +17,9 @@ Edge cases, each named in the row's ``note``:
 * a perturbed design that fails to evaluate: NaN, with the error.
 
 A choice input (``configuration``, ``motor``) gets one row per alternative with the
-outputs' values there. A requirement check asked for as an output is replaced by its margin.
+outputs' values there. A requirement check asked for as an output is replaced by its margin;
+for a margin, ``bound_at`` is the input value at which the linearised margin reaches its
+requirement's bound, x₀ + (bound − y₀)/(dy/dx): which input, changed how far, would fix it.
 """
 from __future__ import annotations
 
@@ -34,8 +36,10 @@ from ..vehicle.tables import builtin_names
 DEFAULT_STEP = 0.01
 # data-valued inputs whose alternatives are the package's built-in tables (the parser accepts files too)
 TABLE_ALTERNATIVES = {"motor": "motors", "drive_cycle": "cycles"}
+# tags named after what a subsystem models, for --wrt-tag (the profit module is the market model)
+SUBSYSTEM_TAGS = {"profit": "market"}
 COLUMNS = ("output", "input", "alternative", "value", "unit", "input_value", "input_unit", "derivative",
-           "derivative_unit", "elasticity", "method", "simulations", "note")
+           "derivative_unit", "elasticity", "bound_at", "method", "simulations", "note")
 
 
 def quotient_unit(numerator: str | None, denominator: str | None) -> str:
@@ -74,10 +78,10 @@ def alternatives(model: Model, name: str) -> tuple[str, ...]:
 
 def input_tags(model: Model, name: str) -> set[str]:
     """What ``--wrt-tag`` matches: the input's tags, its role (design / parameter) and the
-    subsystems of the nodes that use it (``cost``, ``profit`` (the market model), ``mass`` ...)."""
+    subsystems of the nodes that use it (``cost``, ``mass``, ``market`` = ``profit`` ...)."""
     node = model.node(name)
     users = {model.graph.nodes[u].group for u in model.graph.dag.successors(node.name)}
-    return {*node.tags, node.role, *users}
+    return {*node.tags, node.role, *users, *(SUBSYSTEM_TAGS[u] for u in users if u in SUBSYSTEM_TAGS)}
 
 
 def select_inputs(model: Model, outputs: Sequence[str], wrt: Iterable[str] | None = None,
@@ -220,7 +224,7 @@ def sensitivity(model: Model, outputs: Sequence[str], wrt: Iterable[str] | None 
 def _row(model: Model, output: str, name: str, value: float, **kw: Any) -> dict[str, Any]:
     return {"output": output, "input": name, "alternative": None, "value": value, "unit": model.unit(output),
             "input_value": None, "input_unit": model.unit(name), "derivative": math.nan, "derivative_unit": None,
-            "elasticity": math.nan, "method": "", "simulations": 0, "note": "", **kw}
+            "elasticity": math.nan, "bound_at": math.nan, "method": "", "simulations": 0, "note": "", **kw}
 
 
 def _continuous_rows(model, probe, name, x0, h, base, ancestors) -> list[dict[str, Any]]:
@@ -261,7 +265,10 @@ def _continuous_rows(model, probe, name, x0, h, base, ancestors) -> list[dict[st
             d = (y_hi - y_lo) / (x_a - x_b)
             e = d * x0 / y0 if y0 != 0 else math.nan
             why = "; ".join(filter(None, [note, "y = 0: no elasticity" if y0 == 0 else "", error]))
-        rows.append(_row(model, o, name, y0, derivative=d, elasticity=e, method=method if o in reached else "none",
+        requirement = model.node(o).requirement
+        bound_at = x0 + (requirement.bound - y0) / d if requirement is not None and d and math.isfinite(d) else math.nan
+        rows.append(_row(model, o, name, y0, derivative=d, elasticity=e, bound_at=bound_at,
+                         method=method if o in reached else "none",
                          derivative_unit=unit(model.unit(o), node.unit), note=why, **common))
     return rows
 
@@ -313,10 +320,14 @@ def text_report(frame) -> str:
         cont = part[part["alternative"].isna()]
         moving = cont[cont["method"] != "none"]
         if len(moving):
-            rows = [[r["input"], f"{fmt_value(r['input_value'])} {fmt_unit(r['input_unit'])}".rstrip(),
-                     _signed(r["derivative"]), fmt_unit(r["derivative_unit"]), _signed(r["elasticity"], 4),
-                     r["note"]] for _, r in moving.iterrows()]
-            lines.append(text_table(["input", "value", f"d {output}/d input", "unit", "elasticity", "note"], rows))
+            margin = moving["bound_at"].notna().any()
+            rows = [[r["input"], _with_unit(r["input_value"], r["input_unit"]), _signed(r["derivative"]),
+                     fmt_unit(r["derivative_unit"]), _signed(r["elasticity"], 4),
+                     *([_with_unit(r["bound_at"], r["input_unit"])] if margin else []), r["note"]]
+                    for _, r in moving.iterrows()]
+            headers = ["input", "value", f"d {output}/d input", "unit", "elasticity",
+                       *(["bound reached at"] if margin else []), "note"]
+            lines.append(text_table(headers, rows))
         still = cont[cont["method"] == "none"]["input"].tolist()
         if still:
             lines.append(f"does not depend on: {', '.join(still)}")
@@ -337,6 +348,14 @@ def text_report(frame) -> str:
                                      "change", "note"], rows))
         blocks.append("\n".join(lines))
     return "\n\n".join(blocks)
+
+
+def _with_unit(value: Any, unit: str | None) -> str:
+    from ..engine.report import fmt_value
+
+    if isinstance(value, float) and not math.isfinite(value):
+        return ""
+    return f"{fmt_value(value)} {fmt_unit(unit)}".rstrip()
 
 
 def _signed(v: Any, digits: int = 6) -> str:

@@ -105,7 +105,7 @@ def test_choice_inputs_list_the_output_at_each_alternative_and_checks_become_mar
 def test_tornado_figure_and_one_line_errors(cli, tmp_path):
     matplotlib = pytest.importorskip("matplotlib")
     out = tmp_path / "tornado.png"
-    code, text, err = cli("sensitivity", "profit", "--model", FINAL, "--wrt-tag", "profit", "--plot", out)
+    code, text, err = cli("sensitivity", "profit", "--model", FINAL, "--wrt-tag", "market", "--plot", out)
     assert code == 0, err
     assert "competitor_price" in text and "market_size" in text and "battery_capacity" not in text
     assert f"wrote {out}" in text and matplotlib.image.imread(out)[..., :3].std() > 0.05
@@ -118,3 +118,13 @@ def test_tornado_figure_and_one_line_errors(cli, tmp_path):
         assert code == 2 and message in err and err.count("\n") == 1, (args, err)
     code, _, err = cli("sensitivity", "motor_map", "--model", FINAL)
     assert code == 2 and "not a number" in err
+
+
+def test_a_margin_says_where_the_input_reaches_the_requirement_bound():
+    m = bevgraph.load(FINAL, "legacy", cache=False)
+    frame = m.sensitivity("rail_stress_ok", wrt=["rail_stress_limit", "rail_thickness"]).set_index("input")
+    # the margin is limit - stress: linear in the limit, so the bound is reached exactly at the stress
+    assert frame.loc["rail_stress_limit", "bound_at"] == pytest.approx(m.value("rail_stress"), rel=1e-9)
+    thick = frame.loc["rail_thickness"]
+    assert thick["bound_at"] == pytest.approx(1.0 - m.value("rail_stress_margin") / thick["derivative"], rel=1e-12)
+    assert thick["bound_at"] < 1.0  # a thinner wall would use up the stress margin
