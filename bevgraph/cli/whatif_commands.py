@@ -76,7 +76,7 @@ def sensitivity(outputs, model, profile, sets, no_cache, wrt, wrt_tag, step, top
         click.echo(f"{m.name} [{m.profile}]: sensitivities to {inputs} inputs, central differences x(1±h), "
                    f"h = {100 * h:g} %")
         click.echo("elasticity: % change of the output per % change of the input\n")
-        click.echo(text_report(frame))
+        click.echo(text_report(frame, m))
         click.echo(f"\nexpensive nodes run: {runs} (result-cache misses), reused from the cache: {reused}")
     if plot_file:
         written = tornado(frame, plot_file, title=f"{m.name} [{m.profile}], h = {100 * h:g} %")

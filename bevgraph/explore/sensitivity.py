@@ -112,16 +112,20 @@ def select_inputs(model: Model, outputs: Sequence[str], wrt: Iterable[str] | Non
     return list(dict.fromkeys(chosen))
 
 
-def numeric_outputs(model: Model, outputs: Sequence[str]) -> list[str]:
-    """Canonical output names; a check becomes its margin; data nodes are refused."""
+def numeric_outputs(model: Model, outputs: Sequence[str], checks_become_margins: bool = True) -> list[str]:
+    """Canonical output names; a check becomes its margin (or is refused); data nodes are refused."""
     if not outputs:
         raise InputError("name at least one output, e.g. profit")
     names = []
     for raw in outputs:
         name = model.graph.resolve(raw)
-        name = model.graph.margin_of(name) or name
+        if model.graph.is_check(name):
+            if not checks_become_margins:
+                raise InputError(f"{name!r} is a requirement check: its pass probability is always reported; "
+                                 f"ask for {model.graph.margin_of(name)!r} to see its distribution")
+            name = model.graph.margin_of(name)
         if model.unit(name) is None:
-            raise InputError(f"{name!r} is not a number with a unit; sensitivities need numeric outputs")
+            raise InputError(f"{name!r} is not a number with a unit; give numeric outputs")
         names.append(name)
     return list(dict.fromkeys(names))
 
@@ -160,20 +164,19 @@ def _steps(x0: float, h: float, bounds: tuple[float | None, float | None]) -> tu
     """(x⁺, x⁻, note): x₀(1+h) and x₀(1−h) (±h at x₀ = 0), None where a point leaves the bounds."""
     lo, hi = bounds
     at_zero = x0 == 0.0
-    points = [h, -h] if at_zero else [x0 * (1 + h), x0 * (1 - h)]
-    notes = [f"x = 0: absolute step ±{h:g}"] if at_zero else []
+    points: list[float | None] = [h, -h] if at_zero else [x0 * (1 + h), x0 * (1 - h)]
+    notes = ["x = 0: absolute step"] if at_zero else []
     for i, x in enumerate(points):
-        label = ("+h", "-h")[i] if at_zero else ("x(1+h)", "x(1-h)")[i]
         if lo is not None and x < lo:
             points[i] = None
-            notes.append(f"{label} = {x:g} is below the bound {lo:g}")
+            notes.append(f"{x:g} < bound {lo:g}")
         elif hi is not None and x > hi:
             points[i] = None
-            notes.append(f"{label} = {x:g} is above the bound {hi:g}")
+            notes.append(f"{x:g} > bound {hi:g}")
     if points[0] is None and points[1] is None:
-        notes.append("the step crosses both bounds; give a smaller --step")
+        notes.append("the step crosses both bounds: give a smaller --step")
     elif None in points:
-        notes[-1] += ": one-sided difference"
+        notes[-1] = "one-sided: " + notes[-1]
     return points[0], points[1], "; ".join(notes)
 
 
@@ -229,13 +232,12 @@ def _row(model: Model, output: str, name: str, value: float, **kw: Any) -> dict[
 
 def _continuous_rows(model, probe, name, x0, h, base, ancestors) -> list[dict[str, Any]]:
     node = model.node(name)
-    unit = quotient_unit
     reached = [o for o in probe.outputs if name in ancestors[o]]
     plus, minus, note = _steps(x0, h, node.bounds)
     common = {"input_value": x0}
     if not reached:
         return [_row(model, o, name, base[o], derivative=0.0, elasticity=0.0, method="none",
-                     derivative_unit=unit(model.unit(o), node.unit), note="does not depend on it", **common)
+                     derivative_unit=quotient_unit(model.unit(o), node.unit), note="does not depend on it", **common)
                 for o in probe.outputs]
     points = {}
     error = ""
@@ -269,7 +271,7 @@ def _continuous_rows(model, probe, name, x0, h, base, ancestors) -> list[dict[st
         bound_at = x0 + (requirement.bound - y0) / d if requirement is not None and d and math.isfinite(d) else math.nan
         rows.append(_row(model, o, name, y0, derivative=d, elasticity=e, bound_at=bound_at,
                          method=method if o in reached else "none",
-                         derivative_unit=unit(model.unit(o), node.unit), note=why, **common))
+                         derivative_unit=quotient_unit(model.unit(o), node.unit), note=why, **common))
     return rows
 
 
@@ -307,9 +309,12 @@ def _json_number(v: Any) -> float | None:
     return float(v)
 
 
-def text_report(frame) -> str:
+def text_report(frame, model: Model) -> str:
     """One block per output: the inputs that move it by |elasticity|, those that do not, then
     each choice input's alternatives."""
+    def frame_bounds(name: str) -> tuple[float | None, float | None]:
+        return model.node(name).bounds
+
     from ..engine.report import fmt_value
     from .summary import text_table
 
@@ -323,8 +328,8 @@ def text_report(frame) -> str:
             margin = moving["bound_at"].notna().any()
             rows = [[r["input"], _with_unit(r["input_value"], r["input_unit"]), _signed(r["derivative"]),
                      fmt_unit(r["derivative_unit"]), _signed(r["elasticity"], 4),
-                     *([_with_unit(r["bound_at"], r["input_unit"])] if margin else []), r["note"]]
-                    for _, r in moving.iterrows()]
+                     *([_bound_text(frame_bounds(r["input"]), r["bound_at"], r["input_unit"])] if margin else []),
+                     r["note"]] for _, r in moving.iterrows()]
             headers = ["input", "value", f"d {output}/d input", "unit", "elasticity",
                        *(["bound reached at"] if margin else []), "note"]
             lines.append(text_table(headers, rows))
@@ -348,6 +353,15 @@ def text_report(frame) -> str:
                                      "change", "note"], rows))
         blocks.append("\n".join(lines))
     return "\n\n".join(blocks)
+
+
+def _bound_text(bounds: tuple[float | None, float | None], value: float, unit: str | None) -> str:
+    """Where a margin reaches its bound, flagged when that lies outside the input's own range."""
+    text = _with_unit(value, unit)
+    lo, hi = bounds
+    if text and ((lo is not None and value < lo) or (hi is not None and value > hi)):
+        text += " (out of range)"
+    return text
 
 
 def _with_unit(value: Any, unit: str | None) -> str:

@@ -39,6 +39,7 @@ from . import executors
 from .evaluation import STATUS_COLUMNS, DesignEvaluator, Job
 from .progress import Progress
 from .recorder import CsvRecorder
+from .sensitivity import numeric_outputs
 from .sweep import BATCHES_PER_WORKER, MAX_BATCH
 
 FAMILIES = {"normal": ("MEAN", "SD"), "uniform": ("LO", "HI"), "triangular": ("LO", "MODE", "HI"),
@@ -264,7 +265,7 @@ def uncertainty(model: Model, outputs: Sequence[str], distributions: Mapping[str
     """Monte Carlo of ``outputs`` over the ``distributions`` (see the module docstring)."""
     if not 1 <= samples <= 10_000_000:
         raise InputError(f"--samples {samples}: give 1 to 10000000")
-    names = _numeric_outputs(model, outputs)
+    names = numeric_outputs(model, outputs, checks_become_margins=False)
     dists = parse_distributions(model, distributions)
     todo = sample_designs(dists, samples, seed, design)
     if job is None:
@@ -294,21 +295,6 @@ def uncertainty(model: Model, outputs: Sequence[str], distributions: Mapping[str
     if recorder is not None:
         rows = _read_rows(recorder.path)
     return _result(model, rows, columns, names, dists, seed, design)
-
-
-def _numeric_outputs(model: Model, outputs: Sequence[str]) -> list[str]:
-    if not outputs:
-        raise InputError("name at least one output, e.g. profit")
-    names = []
-    for raw in outputs:
-        name = model.graph.resolve(raw)
-        if model.graph.is_check(name):
-            raise InputError(f"{name!r} is a requirement check: its pass probability is always reported; "
-                             f"ask for {model.graph.margin_of(name)!r} to see its distribution")
-        if model.unit(name) is None:
-            raise InputError(f"{name!r} is not a number with a unit; give numeric outputs")
-        names.append(name)
-    return list(dict.fromkeys(names))
 
 
 def _describe(model, job, dists, outputs, samples, seed, design, columns) -> dict[str, Any]:

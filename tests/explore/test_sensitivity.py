@@ -81,11 +81,11 @@ def test_a_bound_gives_a_one_sided_difference_and_zero_an_absolute_step():
         return probe.set({name: x}).value("cg_margin")
 
     zero = frame.loc["cargo_front_share"]
-    assert zero["method"] == "forward" and "x = 0" in zero["note"] and "below the bound 0" in zero["note"]
+    assert zero["method"] == "forward" and zero["note"] == "x = 0: absolute step; one-sided: -0.02 < bound 0"
     assert zero["derivative"] == pytest.approx((at("cargo_front_share", 0.02) - y0) / 0.02, rel=1e-12)
     assert zero["elasticity"] == 0.0
     top = frame.loc["battery_front_share"]
-    assert top["method"] == "backward" and "above the bound 1" in top["note"]
+    assert top["method"] == "backward" and top["note"] == "one-sided: 1.02 > bound 1"
     assert top["derivative"] == pytest.approx((y0 - at("battery_front_share", 0.98)) / (1.0 - 0.98), rel=1e-12)
     assert top["derivative"] > 0  # more battery at the front moves the CG forward, away from the rear limit
 

@@ -142,3 +142,8 @@ def test_histogram_figure(cli, tmp_path):
     image = matplotlib.image.imread(out)
     assert image.shape[1] > image.shape[0] and image[..., :3].std() > 0.05
     assert not math.isnan(image.mean())
+
+
+def test_a_check_as_output_points_to_its_margin(cli):
+    code, _, err = cli("uncertainty", "cg_ok", "--model", FINAL, "--dist", "battery_energy_cost=normal(145, 20)")
+    assert code == 2 and "ask for 'cg_margin'" in err and err.count("\n") == 1
