@@ -34,6 +34,7 @@ from ..engine.units import fmt_unit, parse_unit
 from ..vehicle.tables import builtin_names
 
 DEFAULT_STEP = 0.01
+MAX_TORNADO_PANELS = 8
 # data-valued inputs whose alternatives are the package's built-in tables (the parser accepts files too)
 TABLE_ALTERNATIVES = {"motor": "motors", "drive_cycle": "cycles"}
 # tags named after what a subsystem models, for --wrt-tag (the profit module is the market model)
@@ -277,7 +278,8 @@ def _continuous_rows(model, probe, name, x0, h, base, ancestors) -> list[dict[st
 
 def _choice_rows(model, probe, name, current, base, ancestors) -> list[dict[str, Any]]:
     rows = []
-    for alt in alternatives(model, name):
+    choices = alternatives(model, name)
+    for alt in choices if current in choices else (current, *choices):  # a user's file: shown first
         if alt == current:
             values, note = base, "current"
         else:
@@ -386,6 +388,9 @@ def tornado(frame, out, top: int = 15, title: str = "") -> Any:
     if cont.empty:
         raise InputError("--plot: no continuous input moves the outputs; nothing to draw")
     outputs = list(dict.fromkeys(cont["output"]))
+    if len(outputs) > MAX_TORNADO_PANELS:
+        raise InputError(f"--plot: {len(outputs)} outputs; a tornado figure shows at most {MAX_TORNADO_PANELS}, "
+                         f"name fewer outputs")
     parts = [cont[cont["output"] == o].head(top) for o in outputs]
     height = sum(0.28 * len(p) + 0.9 for p in parts) + 0.6
     fig = new_figure(figsize=(8.5, max(3.0, height)))

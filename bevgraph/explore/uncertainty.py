@@ -252,7 +252,13 @@ def job_for(model: Model, cache_dir: str | Path | None = None) -> Job:
     fixed = {"default", f"profile {model.profile}", model.spec.path.name if model.spec.path else ""}
     sets = {}
     for node in model.nodes():
-        if node.is_input and model.session.origin(node.name) not in fixed:
+        if not node.is_input:
+            continue
+        try:
+            origin = model.session.origin(node.name)
+        except InputError:  # an input without a value: the worker's model lacks it as well
+            continue
+        if origin not in fixed:
             value = model.value(node.name)
             sets[node.name] = repr(value) if isinstance(value, float) else str(value)
     return Job.create(model.spec.path, model.profile, sets, cache_dir)
@@ -366,8 +372,8 @@ def text_report(result: UncertaintyResult, title: str = "") -> str:
     from .summary import text_table
 
     head = [title] if title else []
-    head.append(f"{result.total} samples ({result.design}, seed {result.seed}) of "
-                + ", ".join(f"{d.name} ~ {d.text}" for d in result.distributions))
+    head.append(f"{result.total} samples ({result.design}, seed {result.seed}) of")
+    head += [f"  {d.name} ~ {d.text}" for d in result.distributions]
     failed = result.total - result.evaluated
     if failed:
         head.append(f"{failed} samples not evaluated and left out (first: {result.first_error})")
@@ -403,7 +409,7 @@ def histograms(result: UncertaintyResult, out: str | Path, title: str = "", bins
                 ax.axvline(stats[key], color="0.2", ls=style, lw=1, label={"p50": "median", "p5": "5 % / 95 %"}.get(key))
         ax.set_xlabel(label(name, {name: stats["unit"]}))
         ax.set_ylabel("samples")
-        unit = f" {fmt_unit(stats['unit'])}".rstrip()
+        unit = f" {fmt_unit(stats['unit'])}".rstrip().replace("$", r"\$")  # a bare $ pair would start mathtext
         spread = "constant: the distributions do not reach it" if stats["std"] == 0 else f"std {stats['std']:.3g}{unit}"
         ax.set_title(f"{name}: mean {stats['mean']:.4g}{unit}, {spread}", fontsize=9)
         ax.grid(True, alpha=0.3)
@@ -415,8 +421,9 @@ def histograms(result: UncertaintyResult, out: str | Path, title: str = "", bins
                                                                 else "tab:red" for p in checks])
     ax.set_yticks(range(len(checks)), list(checks.index), fontsize=7)
     for i, p in enumerate(checks):
-        ax.annotate(f"{100 * p:.1f} %", (100 * p, i), xytext=(-3, 0), textcoords="offset points", ha="right",
-                    va="center", fontsize=7, color="white")
+        inside = p >= 0.2  # the label inside a long bar, after a short one
+        ax.annotate(f"{100 * p:.1f} %", (100 * p, i), xytext=(-3 if inside else 3, 0), textcoords="offset points",
+                    ha="right" if inside else "left", va="center", fontsize=7, color="white" if inside else "0.2")
     ax.set_xlim(0, 100)
     ax.invert_yaxis()
     ax.set_xlabel("P(pass) [%]")
