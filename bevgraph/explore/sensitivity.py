@@ -263,9 +263,9 @@ def _continuous_rows(model, probe, name, x0, h, base, ancestors) -> list[dict[st
         elif plus is None and minus is None:
             d, e, why = math.nan, math.nan, note
         else:
-            y_hi = points[plus].values[o] if plus is not None else y0
-            y_lo = points[minus].values[o] if minus is not None else y0
-            d = (y_hi - y_lo) / (x_a - x_b)
+            y_a = points[plus].values[o] if plus is not None else y0
+            y_b = points[minus].values[o] if minus is not None else y0
+            d = (y_a - y_b) / (x_a - x_b)
             e = d * x0 / y0 if y0 != 0 else math.nan
             why = "; ".join(filter(None, [note, "y = 0: no elasticity" if y0 == 0 else "", error]))
         requirement = model.node(o).requirement
