@@ -1,7 +1,11 @@
 """Nodes: plain functions with metadata; requirements derive their checks."""
 from __future__ import annotations
 
+import pytest
 
+from bevgraph.engine.graph import Graph
+from bevgraph.engine.node import Input, collect, node, requires
+from bevgraph.engine.session import Session
 
 
 def test_plain_functions_stay_callable(toy):
