@@ -317,4 +317,5 @@ def _print_front(path: Path, objectives: str, fmt: str):
 
     frame = _read(path)
     parsed = parse_objectives(objectives, list(frame.columns))
-    click.echo(front_csv(path, frame, parsed) if fmt == "csv" else front_text(frame, read_meta(path), parsed))
+    click.echo(front_csv(path, frame, parsed) if fmt == "csv" else front_text(frame, read_meta(path), parsed,
+                                                                              terminal_width()))

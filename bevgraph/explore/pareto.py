@@ -83,7 +83,7 @@ def pareto_front(frame, objectives: Sequence[Objective] | str):
     return front.sort_values([first.column, "design"], ascending=[first.sense == "min", True], kind="stable")
 
 
-def front_text(frame, meta: dict[str, Any], objectives: Sequence[Objective]) -> str:
+def front_text(frame, meta: dict[str, Any], objectives: Sequence[Objective], width: int | None = None) -> str:
     """The text of ``bevgraph summary --pareto``: counts and the front as a table."""
     front = pareto_front(frame, objectives)
     units = meta.get("units", {})
@@ -94,12 +94,14 @@ def front_text(frame, meta: dict[str, Any], objectives: Sequence[Objective]) -> 
     n_feasible = len(feasible_rows(frame))
     what = ", ".join(f"{o.column} ({'maximised' if o.sense == 'max' else 'minimised'})" for o in objectives)
     head = f"Pareto front of {n_feasible} feasible designs (of {len(frame)}) for {what}: {len(front)} design{'' if len(front) == 1 else 's'}"
-    return "\n".join([head, "", text_table(headers, rows) if rows else "(no feasible design)"])
+    return "\n".join([head, "", text_table(headers, rows, width) if rows else "(no feasible design)"])
 
 
 def front_csv(path: str | Path, frame, objectives: Sequence[Objective]) -> str:
     """The front's rows exactly as the input file has them (all its columns), in front order."""
     front = pareto_front(frame, objectives)
+    if Path(path).suffix.lower() == ".parquet":  # no text to keep: the table's own values
+        return front.to_csv(index=False, lineterminator="\n")
     order = {int(d): i for i, d in enumerate(front["design"])}
     with open(path, newline="") as fh:
         reader = csv.reader(fh)

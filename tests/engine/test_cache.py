@@ -15,7 +15,7 @@ from dataclasses import dataclass, fields, is_dataclass
 import numpy as np
 import pytest
 
-from toy_model import CALLS
+from toy_model import CALLS, toy  # noqa: F401 (toy: the fixture)
 
 import bevgraph
 from bevgraph.engine import cache as cache_module

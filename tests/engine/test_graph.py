@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import pytest
-from toy_model import _module_with
+from toy_model import _module_with, toy  # noqa: F401 (toy: the fixture)
 
 from bevgraph.engine.errors import GraphError, UnknownNodeError
 from bevgraph.engine.graph import Graph

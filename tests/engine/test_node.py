@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import pytest
+from toy_model import toy  # noqa: F401 (the fixture)
 
 from bevgraph.engine.graph import Graph
 from bevgraph.engine.node import Input, collect, node, requires

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 
 import pytest
-from toy_model import CALLS, _module_with
+from toy_model import CALLS, _module_with, toy  # noqa: F401 (toy: the fixture)
 
 from bevgraph.engine.errors import InputError, NodeEvaluationError, UnitError
 from bevgraph.engine.graph import Graph

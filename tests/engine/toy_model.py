@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import types
 
+import pytest
+
 from bevgraph.engine.node import Input, collect, node
 
 CALLS: list[str] = []
@@ -59,3 +61,9 @@ def _module_with(*fns, inputs=()):
         fn.__module__ = "bad"
         setattr(mod, fn.__name__, fn)
     return collect(mod)
+
+
+@pytest.fixture
+def toy():
+    CALLS.clear()
+    return collect(make_module())

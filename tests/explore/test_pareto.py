@@ -79,7 +79,9 @@ def test_summary_lists_the_front_of_a_real_sweep_and_csv_keeps_the_file_rows(cor
     code, out, err = cli("summary", corrected_sweep, "--pareto", "profit:max,range:max")
     assert code == 0, err
     assert f"for profit (maximised), range (maximised): {len(expected)} designs" in out
-    listed = {int(line.split()[0]) for line in out.splitlines()[4:]}
+    lines = out.splitlines()
+    rule = next(i for i, line in enumerate(lines) if line.startswith("------"))
+    listed = {int(line.split()[0]) for line in lines[rule + 1:]}
     assert listed == expected
     code, out, err = cli("summary", corrected_sweep, "--pareto", "profit:max,range:max", "--format", "csv")
     assert code == 0, err
