@@ -193,7 +193,7 @@ body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans",
        max-width: 60rem; margin: 0 auto; padding: 1.5rem; line-height: 1.4; font-size: 15px; }
 h1 { font-size: 1.6rem; margin-bottom: 0.2rem; } h2 { border-bottom: 2px solid var(--rule); padding-bottom: 0.2rem;
      margin-top: 2.2rem; } h3 { font-size: 1rem; margin-top: 1.4rem; }
-.subtitle { color: var(--muted); margin-top: 0; }
+.subtitle { color: var(--muted); margin-top: 0; } .changed { font-weight: 600; }
 .verdict { padding: 0.6rem 0.9rem; border-radius: 6px; font-weight: 600; }
 .verdict.ok { background: #e6f4ea; color: var(--pass); } .verdict.bad { background: #fbe9e7; color: var(--fail); }
 nav ol { columns: 2; padding-left: 1.2rem; } nav a { color: #1f5f99; }
@@ -240,6 +240,11 @@ def build_report(m: Model, comparison: Comparison | None = None, provenance: Pro
     nav = "".join(f'<li><a href="#{key}">{_e(title)}</a></li>' for key, title, _ in sections)
     body = "\n".join(f'<section id="{key}"><h2>{_e(title)}</h2>\n{content}</section>' for key, title, content in sections)
     title = f"{m.name} [{m.profile}]: design report"
+    changed = ""
+    if prov.sets:  # the description above is the model file's: say what this design changes
+        items = ", ".join(f"{n} = {_quantity(m.value(n), m.unit(n))}" for n in prov.sets)
+        changed = f'<p class="changed">Changed from the model file with --set: {_e(items)}</p>'
+
     return f"""<!DOCTYPE html>
 <html lang="en">
 <head>
@@ -253,7 +258,7 @@ def build_report(m: Model, comparison: Comparison | None = None, provenance: Pro
 <header>
 <h1>{_e(m.name)} <small>[{_e(m.profile)} profile]</small></h1>
 <p class="subtitle">{_e(m.spec.description)}</p>
-{verdict}
+{changed}{verdict}
 </header>
 <nav><ol>{nav}</ol></nav>
 {body}

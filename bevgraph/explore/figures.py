@@ -196,13 +196,16 @@ def draw_motor_map(m: Model, fig) -> None:
     ax = fig.subplots()
     speed_grid, torque_grid = np.meshgrid(motor.map_speed * rpm, motor.map_torque)
     eff = np.asarray(motor.efficiency, dtype=float) * 100
-    levels = [lv for lv in (55, 60, 70, 80, 85, 88, 90, 92, 94, 95, 96, 97) if eff.min() < lv < eff.max()]
-    filled = ax.contourf(speed_grid, torque_grid, eff, levels=[eff.min(), *levels, eff.max() + 1e-9],
-                         cmap="GnBu", alpha=0.6, zorder=1)
+    # fixed levels, finer where motors spend their time (85-97 %), so maps compare at a glance
+    levels = [lv for lv in (20, 40, 55, 60, 70, 80, 85, 88, 90, 92, 94, 95, 96, 97, 98) if eff.min() < lv < eff.max()]
+    bounds = [math.floor(eff.min() / 5) * 5, *levels, min(100, math.ceil(eff.max()))]
+    filled = ax.contourf(speed_grid, torque_grid, eff, levels=bounds, cmap="GnBu", alpha=0.6, zorder=1)
     lines = ax.contour(speed_grid, torque_grid, eff, levels=levels, colors="0.3", linewidths=0.5, zorder=1)
-    ax.clabel(lines, fmt="%g %%", fontsize=7)
+    for label in ax.clabel(lines, fmt="%g %%", fontsize=7):
+        label.set_zorder(1.5)  # under the white cover of the unusable region, like their lines
     cbar = fig.colorbar(filled, ax=ax, pad=0.01)
     cbar.set_label("efficiency [%]")
+    cbar.ax.yaxis.set_major_formatter("{x:g}")
     peak_w = motor.peak_speed * rpm
     # the map is tabulated on a rectangle; above the peak-torque curve it cannot be used
     ax.fill_between(peak_w, motor.peak_torque, motor.max_torque * 2, color="white", zorder=2)
@@ -225,7 +228,7 @@ def draw_motor_map(m: Model, fig) -> None:
         _note(ax, f"the {m.profile} profile has no continuous-torque check (no RMS point)", "upper right")
     ax.set_xlabel("motor speed [rpm]")
     ax.set_ylabel("motor torque [N·m]")
-    ax.set_xlim(0, motor.max_speed * rpm * 1.02)
+    ax.set_xlim(0, motor.max_speed * rpm)
     ax.set_ylim(0, motor.max_torque * 1.08)
     fig.legend(loc="outside lower center", ncols=2)
     fig.suptitle(f"Motor {motor.name}: efficiency map and operating points ({_design(m)})")
@@ -578,10 +581,11 @@ def render(m: Model, name: str, fmt: str = "svg", **options) -> bytes:
 
 
 def inline_svg(svg: bytes, prefix: str) -> str:
-    """An SVG for inlining in HTML: no XML prolog or DOCTYPE, and element ids prefixed so the
+    """An SVG for inlining in HTML: no XML prolog, DOCTYPE or metadata, and element ids prefixed so the
     figures of one page cannot collide (matplotlib's ids are content hashes)."""
     text = svg.decode("utf-8")
     text = text[text.index("<svg"):]
+    text = re.sub(r"<metadata>.*?</metadata>\s*", "", text, flags=re.S)  # matplotlib's RDF block: web addresses
     text = re.sub(r'\bid="([^"]+)"', rf'id="{prefix}-\1"', text)
     text = re.sub(r"url\(#([^)]+)\)", rf"url(#{prefix}-\1)", text)
     return re.sub(r'xlink:href="#([^"]+)"', rf'xlink:href="#{prefix}-\1"', text)
