@@ -23,7 +23,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..engine.errors import BevgraphError, InputError
+from ..engine.errors import InputError, NodeEvaluationError
 from ..engine.graph import closest
 from ..engine.model import Model
 from ..engine.report import fmt_value
@@ -70,8 +70,9 @@ class FigureSpec:
     height: float = 4.6  # [in]
 
 
-class FigureError(BevgraphError):
-    """A figure that cannot be drawn for this design (its run failed or has no data)."""
+class FigureError(NodeEvaluationError):
+    """A figure that cannot be drawn for this design (its run failed or has no data): the CLI
+    exits 1, as for a failed run."""
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -229,7 +230,7 @@ def draw_motor_map(m: Model, fig) -> None:
     ax.set_xlabel("motor speed [rpm]")
     ax.set_ylabel("motor torque [N·m]")
     ax.set_xlim(0, motor.max_speed * rpm)
-    ax.set_ylim(0, motor.max_torque * 1.08)
+    ax.set_ylim(0, motor.max_torque * 1.15)  # room for a note above the peak-torque curve
     fig.legend(loc="outside lower center", ncols=2)
     fig.suptitle(f"Motor {motor.name}: efficiency map and operating points ({_design(m)})")
 
@@ -332,10 +333,10 @@ def draw_skidpad(m: Model, fig) -> None:
         if not run.converged:
             raise FigureError(f"skidpad: the legacy speed search did not converge ({run.reason})")
         path, speed = run.radius, run.speed
-        path_label = f"mean path of the final run, R = {path:.2f} m at {speed:.1f} m/s"
+        path_label = f"final run: mean R = {path:.2f} m\nat {speed:.1f} m/s"
     else:
         path, speed = circle, run.check_speed
-        path_label = f"steady state at {speed:.1f} m/s, steer {run.steer_deg:.2f}°"
+        path_label = f"steady state at {speed:.1f} m/s,\nsteer {run.steer_deg:.2f}°"
     ax_p.plot(path * np.cos(angle), path * np.sin(angle), color=COLOURS["design"], label=path_label)
     ax_p.annotate("", (path * 0.0, path), xytext=(path * 0.25, path * 0.97),
                   arrowprops={"arrowstyle": "-|>", "color": COLOURS["design"]})
@@ -358,8 +359,9 @@ def draw_skidpad(m: Model, fig) -> None:
         ax_a.plot([speed], [logged], "s", color=COLOURS["mark"], ms=7,
                   label=f"lateral_accel_max as logged (max |v'|): {logged:.2f} m/s²")
         ax_a.set_xlim(max(0.0, v.min() - 4), v.max() + 4)
-        _note(ax_a, "legacy: the check compares max |v'| (the t = 0 spike), not V²/R;\n"
-                    "its linear tyres have no friction limit", "lower right")
+        ax_a.set_ylim(0, max((v**2 / r).max(), logged) * 1.45)  # the legend goes above the points
+        _note(ax_a, "legacy: the check compares max |v'|\n(the t = 0 spike), not V²/R; its linear\n"
+                    "tyres have no friction limit", "lower right")
     else:
         a_max = run.lateral_accel_max
         v_top = math.sqrt(a_max * circle) if math.isfinite(a_max) else math.sqrt(2 * required * circle)
@@ -373,12 +375,12 @@ def draw_skidpad(m: Model, fig) -> None:
         ax_a.set_xlim(0, v_top * 1.1)
         if run.reason:
             _note(ax_a, run.reason, "lower right")
-    ax_a.set_ylim(0, None)
+    ax_a.set_ylim(bottom=0)
     ax_a.set_xlabel("speed [m/s]")
     ax_a.set_ylabel("lateral acceleration [m/s²]")
     ax_g = ax_a.secondary_yaxis("right", functions=(lambda a: a / G, lambda g: g * G))
     ax_g.set_ylabel("lateral acceleration [g]")
-    ax_a.legend(loc="center left")
+    ax_a.legend(loc="upper left" if legacy else "center left")
     ax_a.set_title("lateral acceleration")
     fig.suptitle(f"Skidpad ({_design(m)})")
 
@@ -414,8 +416,9 @@ def draw_profit(m: Model, fig) -> None:
     ax_p.axhline(0, color="0.5", lw=0.7)
     ax_p.plot([optimum * k], [best_profit / 1e9], "o", color=COLOURS["mark"], zorder=5)
     ax_p.annotate(f"optimum {optimum:,.0f} USD\nprofit {best_profit / 1e9:.3f} billion USD",
-                  (optimum * k, best_profit / 1e9), xytext=(-8, 0), textcoords="offset points", ha="right",
-                  va="center", fontsize=8, color=COLOURS["mark"])
+                  (optimum * k, best_profit / 1e9), xytext=(-6, 6), textcoords="offset points", ha="right",
+                  va="bottom", fontsize=8, color=COLOURS["mark"])
+    ax_p.set_ylim(top=max(best_profit, 0) / 1e9 * 1.5 + 0.05)  # room for the label above the peak
     ax_p.set_ylabel("profit [billion USD]")
     ax_d.plot(prices * k, demand / 1000, color=COLOURS["second"], label="our car")
     market_size = _in(m, "market_size", "vehicle")
@@ -429,7 +432,7 @@ def draw_profit(m: Model, fig) -> None:
         ax.axvline(competitor * k, color=COLOURS["reference"], ls="--", lw=1)
     ax_p.annotate(f"cost {cost:,.0f} USD", (cost * k, 0.97), xycoords=("data", "axes fraction"),
                   xytext=(4, 0), textcoords="offset points", va="top", fontsize=7.5, color=COLOURS["limit"])
-    ax_p.annotate(f"competitor's price {competitor:,.0f} USD", (competitor * k, 0.86),
+    ax_p.annotate(f"competitor's price {competitor:,.0f} USD", (competitor * k, 0.97),
                   xycoords=("data", "axes fraction"), xytext=(4, 0), textcoords="offset points", va="top",
                   fontsize=7.5, color=COLOURS["reference"])
     # up to where our car has (almost) no buyers left: the rest of the curve is flat

@@ -42,6 +42,8 @@ def test_figure_png_and_graph_options(cli, tmp_path):
     # a design whose run fails: the legacy range run cannot finish within its step budget
     (("report", "--profile", "legacy", "--set", "time_step=0.0001", "--no-cache", "--out", "{tmp}/r.html"),
      "range: SimulationError: the range run did not finish (step_limit)", 1),
+    (("figure", "acceleration", "--set", "motor=B", "--set", "drive_ratio=20", "--out", "{tmp}/a.svg"),
+     "acceleration: the full-throttle run has no trace (unreachable: 100 km/h is above the top speed", 1),
 ])
 def test_bad_input_is_one_line(cli, tmp_path, args, message, exit_code):
     args = [a.replace("{tmp}", str(tmp_path)) for a in args]

@@ -46,7 +46,7 @@ EXPECTED = {
                                   "max deflection 8.56 mm at x = 2.00 m"]}),
     "skidpad": (["x [m]", "y [m]", "speed [m/s]", "lateral acceleration [m/s²]", "lateral acceleration [g]",
                  "requirement 0.8 g = 7.85 m/s²"],
-                {"legacy": ["mean path of the final run, R = 49.97 m at 31.0 m/s"],
+                {"legacy": ["final run: mean R = 49.97 m", "lateral_accel_max as logged (max |v'|): 10.00 m/s²"],
                  "corrected": ["check at 19.8 m/s: pass"]}),
     "profit": (["profit [billion USD]", "vehicles sold", "our price [thousand USD]"],
                {"legacy": ["optimum 64,760 USD", "profit 1.934 billion USD", "competitor's price 55,000 USD"],
