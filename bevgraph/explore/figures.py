@@ -68,6 +68,7 @@ class FigureSpec:
     description: str
     draw: Callable
     height: float = 4.6  # [in]
+    size: Callable | None = None  # (model, **options) -> (width, height) [in], where it depends on the design
 
 
 class FigureError(NodeEvaluationError):
@@ -126,7 +127,11 @@ def draw_acceleration(m: Model, fig) -> None:
                       xytext=(0, 3), textcoords="offset points", fontsize=8, color=COLOURS["mark"])
         ax_v.set_ylim(0, top * 1.12)
     else:
-        _note(ax_v, f"top speed {top:.1f} km/h (steady state, from the road load);\n"
+        why = ""
+        if "top_speed_solution" in m.graph.nodes:
+            limit = m.value("top_speed_solution").limited_by
+            why = f", limited by the {'motor cut-off speed' if limit == 'cut-off' else limit}"
+        _note(ax_v, f"top speed {top:.1f} km/h (steady state{why});\n"
                     f"this run stops at {speed.max():.0f} km/h")
         ax_v.set_ylim(0, speed.max() * 1.2)
     ax_v.axhline(100, color="0.5", ls=":", lw=0.9)
@@ -486,11 +491,13 @@ def draw_graph(m: Model, fig, target: str = "profit", depth: int = GRAPH_DEPTH) 
         text = fmt_value(value)
         if len(text) > 22:  # a run's result: name its kind, the figures show its content
             text = type(value).__name__
-        face = "#fdf2e6" if node.expensive else ("#f4f4f4" if node.is_input else "#eef3f8")
+        face = "#fbdcb4" if node.expensive else ("#f4f4f4" if node.is_input else "#eef3f8")
         edge = COLOURS["mark"] if n == root else (COLOURS["reference"] if node.is_input else COLOURS["design"])
+        cut = any(d not in layers for d, _ in m.graph.plan.get(n, ()))  # depends on more than is shown
         boxes[n] = ax.text(columns - col, -row[n], f"{n}\n{text} {fmt_unit(node.unit)}".rstrip(), ha="center",
                            va="center", fontsize=7, parse_math=False, zorder=3,
-                           bbox={"boxstyle": "round,pad=0.35", "fc": face, "ec": edge, "lw": 1.4 if n == root else 0.8})
+                           bbox={"boxstyle": "round,pad=0.35", "fc": face, "ec": edge, "lw": 1.4 if n == root else 0.8,
+                                 "ls": "--" if cut else "-"})
     for u, v in sub.edges:
         ax.annotate("", xy=(0.0, 0.5), xycoords=boxes[v], xytext=(1.0, 0.5), textcoords=boxes[u],
                     arrowprops={"arrowstyle": "-|>", "color": "0.6", "lw": 0.6, "shrinkA": 4, "shrinkB": 4},
@@ -498,15 +505,23 @@ def draw_graph(m: Model, fig, target: str = "profit", depth: int = GRAPH_DEPTH) 
     rows = max(sum(1 for c in layers.values() if c == col) for col in range(columns + 1))
     ax.set_xlim(-0.6, columns + 0.6)
     ax.set_ylim(-(rows - 1) / 2 - 0.7, (rows - 1) / 2 + 0.7)
-    _note(ax, "blue: computed, grey: inputs, orange: expensive runs; arrows point from a value to its users",
-          "lower right")
+    from matplotlib.patches import Patch
+
+    key = [Patch(fc="#eef3f8", ec=COLOURS["design"], label="computed"),
+           Patch(fc="#f4f4f4", ec=COLOURS["reference"], label="input"),
+           Patch(fc="#fbdcb4", ec=COLOURS["design"], label="expensive run"),
+           Patch(fc="white", ec=COLOURS["design"], ls="--", label="depends on more than is shown (--depth)")]
+    fig.legend(handles=key, loc="outside lower center", ncols=4, title="arrows point from a value to its users",
+               title_fontsize=7.5)
     fig.suptitle(f"What {root} depends on, {depth} levels deep ({_design(m)})")
 
 
-def _graph_height(m: Model, target: str = "profit", depth: int = GRAPH_DEPTH) -> float:
+def _graph_size(m: Model, target: str = "profit", depth: int = GRAPH_DEPTH) -> tuple[float, float]:
+    """Room for every box: about 1.75 in per column (the longest names) and 0.45 in per row."""
     layers = graph_layers(m, target, depth)
+    columns = max(layers.values()) + 1
     rows = max(sum(1 for c in layers.values() if c == col) for col in set(layers.values()))
-    return max(3.0, 0.45 * rows + 1.2)
+    return max(WIDTH, 1.75 * columns), max(3.0, 0.45 * rows + 1.6)
 
 
 def _design(m: Model) -> str:
@@ -527,7 +542,7 @@ FIGURES: dict[str, FigureSpec] = {spec.name: spec for spec in (
     FigureSpec("profit", "Market", "profit and demand against price, the optimum and the competitor",
                draw_profit, 4.6),
     FigureSpec("graph", "Dependency graph", f"what profit depends on ({GRAPH_DEPTH} levels), with "
-               "values and units", draw_graph, 0.0),
+               "values and units", draw_graph, size=_graph_size),
 )}
 
 
@@ -566,8 +581,8 @@ def make_figure(m: Model, name: str, **options):
 
     spec = figure_spec(name)
     with matplotlib.rc_context(STYLE):
-        height = spec.height or _graph_height(m, **options)
-        fig = Figure(figsize=(WIDTH, height), layout="constrained")
+        size = spec.size(m, **options) if spec.size else (WIDTH, spec.height)
+        fig = Figure(figsize=size, layout="constrained")
         spec.draw(m, fig, **options)
     return fig
 
