@@ -87,7 +87,8 @@ def _requirements_section(m: Model) -> tuple[str, list[str]]:
             failed.append(check)
         rows.append([f"<code>{_e(check)}</code>", _e(m.node(check).description),
                      f'<span class="num">{_e(_quantity(m.value(margin), m.unit(margin)))}</span>',
-                     f"margin <code>{_e(m.node(margin).requirement.equation)}</code>", _badge(ok)])
+                     f'<span class="num">margin <code>{_e(m.node(margin).requirement.equation)}</code></span>',
+                     _badge(ok)])
     body = _table(["requirement", "what", "margin", "passes when", "verdict"], rows, "requirements")
     if m.not_checked():
         items = "".join(f"<li>{_e(n)}</li>" for n in m.not_checked())
