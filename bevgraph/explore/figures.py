@@ -21,6 +21,7 @@ import re
 from dataclasses import dataclass
 from typing import Callable
 
+import networkx as nx
 import numpy as np
 
 from ..engine.errors import InputError, NodeEvaluationError
@@ -461,8 +462,6 @@ def graph_layers(m: Model, target: str, depth: int) -> dict[str, int]:
         shown.update(frontier)
     sub = m.graph.dag.subgraph(shown)
     layers: dict[str, int] = {}
-    import networkx as nx
-
     for n in reversed(list(nx.topological_sort(sub))):
         layers[n] = max((layers[s] + 1 for s in sub.successors(n)), default=0)
     return layers
