@@ -51,8 +51,8 @@ EXPECTED = {
     "profit": (["profit [billion USD]", "vehicles sold", "our price [thousand USD]"],
                {"legacy": ["optimum 64,760 USD", "profit 1.934 billion USD", "competitor's price 55,000 USD"],
                 "corrected": ["profit 2.025 billion USD"]}),
-    "graph": ([], {"legacy": ["profit", "1.934149e+09 $", "price", "cost", "44,418.59 $", "battery_capacity"],
-                   "corrected": ["2.024692e+09 $"]}),
+    "graph": ([], {"legacy": ["profit", "1,934,148,982 $", "price", "cost", "44,418.59 $", "battery_capacity"],
+                   "corrected": ["2,024,692,101 $"]}),
 }
 
 

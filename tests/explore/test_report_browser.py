@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 
+import bevgraph
+
 from bevgraph.explore import figures
 
 FINAL = "models/aue881_final.toml"
@@ -84,6 +86,6 @@ def test_report_in_chromium(cli, browser, tmp_path, profile, extra):
             continue
         assert box["width"] > 400 and box["height"] > 150, box
         assert box["drawn"] > 20, box
-    assert seen["requirements"] == (5 if profile == "legacy" else 15)
+    assert seen["requirements"] == len(bevgraph.load(profile=profile, cache=False).checks())
     assert seen["print_nav"] == "none"  # the print stylesheet applies
     assert shot.stat().st_size > 50_000
