@@ -9,6 +9,13 @@ weight transfer from the current acceleration instead of the Unit Delay, a PI in
 stops while the pedal command is saturated, and the torque cut-off acting as an upper limit of
 the speed integrator (the car is held at v_cut with the torque that balances the road load, the
 sliding solution the legacy torque switch chatters around).
+
+The corrected plant also has (issue 13): the road-load curve F = f0·cos θ + f1·v + f2·v² in place
+of the rolling and drag terms (ROLL = 0, F0 = f0·cos θ, F1 = f1, DRAG = f2); a brake controller
+that puts a share of the pedal's brake force on the driven axle (up to its traction, the other
+axle takes the rest; AWD: half on each); regenerative braking by the motors of the driven axles
+within their peak torque at the motor speed (the friction brakes take the rest); an auxiliary
+electrical load; and the battery's charge/discharge efficiency. The legacy path is unchanged.
 """
 from __future__ import annotations
 
@@ -21,7 +28,8 @@ from numba import njit
 (H, MASS_EFF_INV, M_H, MG_COS_A, MG_COS_B, MG_SIN_H, WHEELBASE, ROLL, DRAG, GRADE_FORCE,
  MU, BRAKE_GAIN, DRIVE_GAIN, WHEEL_RADIUS, RATIO, MOTOR_COUNT, OMEGA_MAX, FRONT_ON, REAR_ON,
  V_CUT, KP, KI, V_REF, V_MARK, V_STOP, E_USEFUL, USE_DRIVER, USE_CYCLE, CORRECTED, BATTERY_STOP,
- N_PARAMS) = range(31)
+ F0, F1, BRAKE_TOTAL, BRAKE_DRIVEN_SHARE, REGEN_FRACTION, REGEN_GAIN, MOTORS_PER_AXLE, AUX_POWER,
+ BATTERY_EFFICIENCY, N_PARAMS) = range(40)
 
 # ---- state vector s: the continuous states, the memories and the bookkeeping of the run
 (V, I, X, E, A_DEL, V_MAX, T_MARK, T_MARK_INTERP, V_PREV, X_PREV, E_PREV, X_END, T_END,
@@ -154,6 +162,52 @@ def drive_for_force(target, limit_front, limit_rear, front_on, rear_on):
 
 
 @njit(cache=True, error_model="numpy")
+def _brake_split(p, demand, a_guess):
+    """Brake force on the front and rear axle [N] (>= 0) for the pedal's total demand [N].
+
+    AWD: half on each axle. One driven axle: BRAKE_DRIVEN_SHARE of the demand on it, up to
+    its traction limit at the normal loads of a_guess (the brake controller moves the excess
+    to the other axle, as an electronic brake-force distribution does); the other axle takes
+    the rest.
+    """
+    if p[FRONT_ON] != 0.0 and p[REAR_ON] != 0.0:
+        return 0.5 * demand, 0.5 * demand
+    fz1, fz2 = normal_loads(p, a_guess)
+    grip = p[MU] * (fz1 if p[FRONT_ON] != 0.0 else fz2)
+    driven = min(p[BRAKE_DRIVEN_SHARE] * demand, max(grip, 0.0))
+    other = demand - driven
+    return (driven, other) if p[FRONT_ON] != 0.0 else (other, driven)
+
+
+@njit(cache=True, error_model="numpy")
+def _regenerate(p, motor, omega, b1, b2, a):
+    """Regenerative braking: (torque per motor [N*m] (< 0, the mean over the driven axles),
+    efficiency [-], electrical power of all motors [W] (< 0: charging)).
+
+    Each driven axle's motors take REGEN_FRACTION of the brake force the axle transmits (its
+    demand, clipped at mu * Fz at acceleration a), within the peak torque at the motor speed;
+    the friction brakes take the rest. Generating, a motor delivers omega * |T| * eta.
+    """
+    peak_w, peak_t, map_w, map_t, table = motor
+    fz1, fz2 = normal_loads(p, a)
+    available = peak_torque(peak_w, peak_t, omega, p[OMEGA_MAX])
+    total_torque, power, axles = 0.0, 0.0, 0.0
+    for on, demand, fz in ((p[FRONT_ON], b1, fz1), (p[REAR_ON], b2, fz2)):
+        if on == 0.0:
+            continue
+        transmitted = min(demand, p[MU] * max(fz, 0.0))
+        t = min(p[REGEN_FRACTION] * transmitted / p[REGEN_GAIN], available)
+        if t > 0.0:
+            eta = max(efficiency(map_t, map_w, table, t, omega), 0.0)
+            power -= p[MOTORS_PER_AXLE] * omega * t * eta
+            total_torque += t
+        axles += 1.0
+    torque = -total_torque / axles
+    eta = efficiency(map_t, map_w, table, -torque, omega) if torque != 0.0 else 0.0
+    return torque, eta, power
+
+
+@njit(cache=True, error_model="numpy")
 def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
@@ -180,10 +234,18 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     omega = p[OMEGA_MAX] if at_limit else v / p[WHEEL_RADIUS] * p[RATIO]
     torque = acc * peak_torque(peak_w, peak_t, omega, p[OMEGA_MAX])
     drive = torque * p[DRIVE_GAIN]
-    brake = p[BRAKE_GAIN] * brk  # on both axles, whatever the layout (L §4.4)
-    d1 = brake + p[FRONT_ON] * drive
-    d2 = brake + p[REAR_ON] * drive
     drag = p[DRAG] * v * v
+    if corrected:
+        if v > 0.0:
+            drag += p[F0] + p[F1] * v  # the road-load curve (ROLL is 0)
+        b1, b2 = _brake_split(p, -p[BRAKE_TOTAL] * brk, a_del)
+        d1 = p[FRONT_ON] * drive - b1
+        d2 = p[REAR_ON] * drive - b2
+    else:
+        brake = p[BRAKE_GAIN] * brk  # on both axles, whatever the layout (L §4.4)
+        d1 = brake + p[FRONT_ON] * drive
+        d2 = brake + p[REAR_ON] * drive
+        b1 = b2 = 0.0  # no regeneration in legacy
     if corrected:
         a = _instant_acceleration(p, d1, d2, v > 0.0, drag, a_del)
         if at_limit and a > 0.0:
@@ -195,9 +257,15 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
             a = 0.0
     else:
         a = _acceleration(p, d1, d2, a_del, v > 0.0, drag)  # loads from the Unit Delay
-    eta = efficiency(map_t, map_w, table, torque, omega)
-    # zero torque draws no power, whatever the map says there (motor C has eta < 0 at T = 0)
-    power = p[MOTOR_COUNT] * omega * torque / eta if torque != 0.0 else 0.0
+    if corrected and brk < 0.0 and p[REGEN_FRACTION] > 0.0 and v > 0.0:
+        torque, eta, power = _regenerate(p, motor, omega, b1, b2, a)
+    else:
+        eta = efficiency(map_t, map_w, table, torque, omega)
+        # zero torque draws no power, whatever the map says there (motor C has eta < 0 at T = 0)
+        power = p[MOTOR_COUNT] * omega * torque / eta if torque != 0.0 else 0.0
+    if corrected:  # the battery's side: auxiliaries, then the charge/discharge efficiency
+        terminal = power + p[AUX_POWER]
+        power = terminal / p[BATTERY_EFFICIENCY] if terminal > 0.0 else terminal * p[BATTERY_EFFICIENCY]
     pushed_below = v_state <= 0.0 and not a > 0.0
     dv = 0.0 if (pushed_below or (at_limit and a >= 0.0)) else a  # limited integrator
     return v, a, dv, di, power, omega, torque, eta

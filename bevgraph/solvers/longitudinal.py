@@ -70,10 +70,10 @@ from bevgraph.solvers.tables import DriveCycle, MotorMap
 from bevgraph.solvers import _longitudinal_kernels as _k
 
 __all__ = [
-    "Vehicle", "Trace", "MaxRun", "AccelRun", "RangeRun", "SlopeRun", "TopSpeed", "SlopeCheck",
+    "Vehicle", "Trace", "MaxRun", "AccelRun", "RangeRun", "CycleRun", "SlopeRun", "TopSpeed", "SlopeCheck",
     "TorqueCheck", "SimulationError", "legacy_max_run", "legacy_range_run", "legacy_slope_run",
-    "top_speed", "accel_run", "range_run", "slope_check", "continuous_torque_check",
-    "cutoff_speed", "CORRECTED_TIME_STEP", "MAX_STEPS",
+    "top_speed", "accel_run", "range_run", "cycle_run", "slope_check", "continuous_torque_check",
+    "cutoff_speed", "check_road_load", "CORRECTED_TIME_STEP", "MAX_STEPS",
 ]
 
 KMH_100 = 100.0 / 3.6  # [m/s]
@@ -128,6 +128,11 @@ class Vehicle:
     kp: float = 0.5
     ki: float = 0.03
     grade_force_with_g: bool = True
+    road_load: tuple[float, float, float] | None = None
+    regen_fraction: float = 0.0
+    regen_axle_share: float = 0.5
+    auxiliary_power: float = 0.0
+    battery_efficiency: float = 1.0
 
     def __post_init__(self):
         positive = ("mass", "wheelbase", "tyre_radius", "drive_ratio", "driveline_efficiency",
@@ -143,13 +148,65 @@ class Vehicle:
                 raise SimulationError(f"Vehicle.{name} must be finite and >= 0, got {value!r}")
         if not (self.front_driven or self.rear_driven):
             raise SimulationError("Vehicle: at least one axle must be driven")
+        for name in ("regen_fraction", "regen_axle_share", "battery_efficiency"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.0 <= value <= 1.0):
+                raise SimulationError(f"Vehicle.{name} must be within 0 .. 1, got {value!r}")
+        if not self.battery_efficiency > 0.0:
+            raise SimulationError("Vehicle.battery_efficiency must be > 0")
+        if not (math.isfinite(self.auxiliary_power) and self.auxiliary_power >= 0.0):
+            raise SimulationError(f"Vehicle.auxiliary_power must be finite and >= 0, got {self.auxiliary_power!r}")
+        if self.road_load is not None:
+            check_road_load(*self.road_load)
+
+    @property
+    def corrected_only(self) -> bool:
+        """Whether the vehicle uses plant features the legacy models do not have."""
+        return (self.road_load is not None or self.regen_fraction != 0.0 or self.auxiliary_power != 0.0
+                or self.battery_efficiency != 1.0)
+
+    def road_load_force(self, speed: float) -> float:
+        """Road load on the flat at speed [m/s], v > 0 [N]: f0 + f1 v + f2 v^2 (the curve, or
+        rolling + drag from the coefficients)."""
+        f0, f1, f2 = self.road_load_curve
+        return f0 + f1 * speed + f2 * speed * speed
+
+    @property
+    def road_load_curve(self) -> tuple[float, float, float]:
+        """(f0 [N], f1 [N/(m/s)], f2 [N/(m/s)^2]) of the plant's road load on the flat."""
+        if self.road_load is not None:
+            return self.road_load
+        return (self.rolling_coefficient * self.mass * self.g, 0.0,
+                0.5 * self.drag_coefficient * self.frontal_area * self.air_density)
+
+
+ROAD_LOAD_MAX_SPEED = 70.0  # [m/s] the road-load curve must stay positive up to this speed (252 km/h)
+
+
+def check_road_load(f0: float, f1: float, f2: float) -> None:
+    """A coast-down curve F = f0 + f1 v + f2 v^2 [N] must be finite, with f0 >= 0 and f2 >= 0,
+    and positive for 0 < v <= ROAD_LOAD_MAX_SPEED (a negative f1 is allowed: coast-down fits
+    often have one)."""
+    for name, value in (("f0", f0), ("f1", f1), ("f2", f2)):
+        if not math.isfinite(value):
+            raise SimulationError(f"road load {name} = {value!r} is not finite")
+    if f0 < 0.0 or f2 < 0.0:
+        raise SimulationError(f"road load f0 = {f0:g} N and f2 = {f2:g} N/(m/s)^2 must be >= 0")
+    # the minimum of the parabola on (0, v_max]: at v = -f1 / (2 f2) when that is inside
+    speeds = [ROAD_LOAD_MAX_SPEED] + ([-f1 / (2 * f2)] if f2 > 0 and 0 < -f1 / (2 * f2) < ROAD_LOAD_MAX_SPEED else [])
+    low = min(f0 + f1 * v + f2 * v * v for v in speeds)
+    if not (low > 0.0 or (f0 > 0.0 and f1 >= 0.0)):
+        raise SimulationError(f"road load f0 + f1 v + f2 v^2 = {f0:g} + {f1:g} v + {f2:g} v^2 N falls to "
+                              f"{low:.3g} N below {ROAD_LOAD_MAX_SPEED * 3.6:.0f} km/h: not a coast-down curve")
 
 
 @dataclass(frozen=True, eq=False)
 class Trace:
     """Signals at the major steps of a run. time [s], speed [m/s], acceleration [m/s^2],
-    motor_speed [rad/s], motor_torque (one motor) [N*m], efficiency [-], power (all motors,
-    electrical) [W], energy (electrical, drawn since the start) [J], distance [m]."""
+    motor_speed [rad/s], motor_torque (one motor; < 0 regenerating) [N*m], efficiency [-],
+    power [W], energy (drawn since the start) [J], distance [m]. Legacy: power is the motors'
+    electrical power. Corrected: power and energy are the battery's (motors plus auxiliaries,
+    through the charge/discharge efficiency; < 0 charging)."""
 
     time: np.ndarray
     speed: np.ndarray
@@ -219,6 +276,23 @@ class RangeRun(_Run):
     laps_skipped: int
     end_time: float
     laps_replayed: int = 0
+
+
+@dataclass(frozen=True, eq=False)
+class CycleRun(_Run):
+    """One lap of a drive cycle from rest (corrected plant, no battery stop), e.g. an EPA test.
+
+    distance [m]; battery_energy: net energy drawn from the battery over the lap [J] (regenerated
+    energy subtracted); energy_per_km = battery_energy / distance [Wh/km]; regenerated: energy
+    the motors returned to the battery while braking [J]; speed_error: the largest |v - v_ref|
+    over the lap [m/s] (how well the car followed the trace).
+    """
+
+    distance: float
+    battery_energy: float
+    energy_per_km: float
+    regenerated: float
+    speed_error: float
 
 
 @dataclass(frozen=True, eq=False)
@@ -329,6 +403,22 @@ def _params(vehicle: Vehicle, motor: MotorMap, time_step: float, *, grade: float
     p[_k.USE_DRIVER], p[_k.USE_CYCLE] = float(driver), float(cycle)
     p[_k.CORRECTED] = float(corrected)
     p[_k.BATTERY_STOP] = float(battery_stop)
+    if not corrected:
+        if veh.corrected_only:
+            raise SimulationError("the legacy runs have no road-load curve, regeneration, auxiliary load or "
+                                  "battery losses: use the corrected runs")
+        return p
+    if veh.road_load is not None:  # the curve replaces the rolling and drag terms
+        f0, f1, f2 = veh.road_load
+        p[_k.ROLL], p[_k.F0], p[_k.F1], p[_k.DRAG] = 0.0, f0 * cos, f1, f2
+    p[_k.BRAKE_TOTAL] = 2.0 * veh.brake_gain  # the pedal's force, both axles together (L §4.4)
+    p[_k.BRAKE_DRIVEN_SHARE] = veh.regen_axle_share
+    p[_k.REGEN_FRACTION] = veh.regen_fraction
+    # wheel force per unit motor torque when generating: the driveline loss works the other way
+    p[_k.REGEN_GAIN] = veh.drive_ratio * veh.motors_per_axle / (veh.tyre_radius * veh.driveline_efficiency)
+    p[_k.MOTORS_PER_AXLE] = veh.motors_per_axle
+    p[_k.AUX_POWER] = veh.auxiliary_power
+    p[_k.BATTERY_EFFICIENCY] = veh.battery_efficiency
     return p
 
 
@@ -535,7 +625,7 @@ def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
     normal loads (a = 0). On each segment of the peak-torque curve it is concave, so the first
     breakpoint with surplus <= 0 brackets the first root.
     """
-    p = _params(vehicle, motor, 1.0)
+    p = _params(vehicle, motor, 1.0, corrected=True)
     p[_k.OMEGA_MAX] = math.inf  # the cut-off is the separate bound; up to it the curve holds
     motor_arrays = _motor_arrays(motor)
     cyc_t, cyc_v = _NO_CYCLE
@@ -582,6 +672,22 @@ def range_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: f
     return _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate=True)
 
 
+def cycle_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: float = CORRECTED_TIME_STEP, *,
+              max_steps: int = MAX_STEPS) -> CycleRun:
+    """One lap of the cycle from rest with the corrected plant and driver, the battery never
+    stopping the run (a dynamometer test such as the EPA city and highway tests)."""
+    p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True, battery_stop=False)
+    out = _simulate(p, motor, cycle, _stop_step(cycle.period, time_step), max_steps)
+    tr = out.trace
+    distance, energy = float(tr.distance[-1]), float(tr.energy[-1])
+    charging = np.minimum(tr.power, 0.0)
+    regenerated = -float(np.trapezoid(charging, tr.time))
+    reference = np.interp(np.fmod(tr.time, cycle.period), cycle.time, cycle.speed)
+    return CycleRun(tr, out.stop_reason, distance=distance, battery_energy=energy,
+                    energy_per_km=energy / 3.6 / distance if distance > 0 else math.inf,
+                    regenerated=regenerated, speed_error=float(np.max(np.abs(tr.speed - reference))))
+
+
 def slope_check(vehicle: Vehicle, motor: MotorMap, *, grade: float = 0.12, speed: float = 30 / 3.6,
                 continuous_fraction: float = 0.7) -> SlopeCheck:
     """Can the car hold speed [m/s] on grade (rise/run) in steady state (C 11)?
@@ -592,9 +698,10 @@ def slope_check(vehicle: Vehicle, motor: MotorMap, *, grade: float = 0.12, speed
     the required torque per motor is the one whose clipped axle forces deliver the required
     force (as much as traction allows), against continuous_fraction x peak torque.
     """
-    p = _params(vehicle, motor, 1.0, grade=grade)
+    p = _params(vehicle, motor, 1.0, grade=grade, corrected=True)
     fz_front, fz_rear = _k.normal_loads(p, 0.0)
-    required = p[_k.ROLL] * (fz_front + fz_rear) + p[_k.DRAG] * speed**2 + p[_k.GRADE_FORCE]
+    required = (p[_k.ROLL] * (fz_front + fz_rear) + p[_k.F0] + p[_k.F1] * speed + p[_k.DRAG] * speed**2
+                + p[_k.GRADE_FORCE])
     mu, front, rear = p[_k.MU], vehicle.front_driven, vehicle.rear_driven
     traction = mu * (fz_front * front + fz_rear * rear)
     torque = _k.drive_for_force(required, mu * fz_front, mu * fz_rear, front, rear) / p[_k.DRIVE_GAIN]

@@ -21,12 +21,12 @@ UNITS = (
 )
 define_units(UNITS)
 
-from . import (cg, configuration, cost, driveline, dynamics, frame_rail, inputs, layout,  # noqa: E402
-               layout_checks, mass, performance, profit, suspension, tables)
+from . import (cg, configuration, cost, driveline, dynamics, energy, epa, frame_rail, generic_motor,  # noqa: E402
+               inputs, layout, layout_checks, mass, performance, profit, suspension, tables)
 
 # in the order the subsystems run (bevgraph order groups its stages by them)
-MODULES = (inputs, tables, configuration, driveline, mass, layout, frame_rail, cg, cost, suspension,
-           layout_checks, dynamics, performance, profit)
+MODULES = (inputs, tables, generic_motor, configuration, driveline, mass, layout, frame_rail, cg, cost, suspension,
+           layout_checks, dynamics, energy, performance, epa, profit)
 
 _HERE = Path(__file__).resolve().parent
 MODELS_DIR = _HERE.parent / "_models"

@@ -2,7 +2,9 @@
 
 The three legacy Simulink models (legacy-longitudinal.md) and their corrected counterparts
 (corrected.md 8-12) run in ``bevgraph.solvers.longitudinal``; here the graph builds the plant
-from the static model and reads the scalars off the (cached) runs.
+from the static model and reads the scalars off the (cached) runs. The legacy runs drive the
+study's ``longitudinal_plant``, the corrected ones ``corrected_plant`` (``energy.py``: the
+road-load curve, regenerative braking, auxiliary load and battery losses).
 """
 from __future__ import annotations
 
@@ -36,7 +38,7 @@ def longitudinal_plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, ty
                        vehicle_height, drag_coefficient, air_density, rolling_coefficient, friction_coefficient,
                        brake_gain, driveline_efficiency, drive_ratio, motor_count, battery_capacity, useful_capacity,
                        rotating_mass_factor, gravity, driver_kp, driver_ki, grade_force_includes_g):
-    """The plant of the longitudinal runs: masses, CG, road loads, driveline, battery, driver."""
+    """The study's longitudinal plant (the legacy runs): masses, CG, road loads, driveline, battery, driver."""
     layout = CONFIGURATIONS[configuration]
     front, rear, per_axle = layout.front_driven, layout.rear_driven, layout.motors_per_driven_axle
     return sim.Vehicle(
@@ -59,9 +61,9 @@ def max_run_legacy(longitudinal_plant, motor_map, time_step):
 
 
 @node(None, name="max_run", profile="corrected", expensive=True, eq="full throttle from rest to 100 km/h, converged step")
-def max_run_corrected(longitudinal_plant, motor_map):
+def max_run_corrected(corrected_plant, motor_map):
     """Full-throttle run from rest to 100 km/h with its traces (corrected.md 9)."""
-    return sim.accel_run(longitudinal_plant, motor_map)
+    return sim.accel_run(corrected_plant, motor_map)
 
 
 @node(None, name="range_run", profile="legacy", inputs={"time_step": "s"}, expensive=True,
@@ -72,10 +74,11 @@ def range_run_legacy(longitudinal_plant, motor_map, cycle, time_step):
 
 
 @node(None, name="range_run", profile="corrected", expensive=True,
-      eq="PI driver with anti-windup on the repeated cycle, distance at 95 % energy used")
-def range_run_corrected(longitudinal_plant, motor_map, cycle):
-    """Range run on the repeated drive cycle (corrected.md 10)."""
-    return sim.range_run(longitudinal_plant, motor_map, cycle)
+      eq="PI driver with anti-windup on the repeated cycle, regeneration, distance at 95 % energy used")
+def range_run_corrected(corrected_plant, motor_map, cycle):
+    """Range run on the repeated drive cycle (corrected.md 10), with regenerative braking, the
+    auxiliary load and the battery's losses (issue 13)."""
+    return sim.range_run(corrected_plant, motor_map, cycle)
 
 
 @node(None, name="slope_run", profile="legacy", inputs={"time_step": "s", "slope_speed": "m/s"}, expensive=True,
@@ -87,9 +90,9 @@ def slope_run_legacy(longitudinal_plant, motor_map, time_step, slope_grade, slop
 
 @node(None, name="slope_run", profile="corrected", inputs={"slope_speed": "m/s"},
       eq="steady state: wheel force within traction, torque within 0.7 · peak")
-def slope_run_steady_state(longitudinal_plant, motor_map, slope_grade, slope_speed, continuous_torque_fraction):
+def slope_run_steady_state(corrected_plant, motor_map, slope_grade, slope_speed, continuous_torque_fraction):
     """Steady-state check of the 12 % grade at 30 km/h (corrected.md 11)."""
-    return sim.slope_check(longitudinal_plant, motor_map, grade=slope_grade, speed=slope_speed,
+    return sim.slope_check(corrected_plant, motor_map, grade=slope_grade, speed=slope_speed,
                            continuous_fraction=continuous_torque_fraction)
 
 
@@ -102,9 +105,10 @@ def top_speed_sampled(max_run):
 
 
 @node(None, eq="min(cut-off speed, root of tractive force = road load)")
-def top_speed_solution(longitudinal_plant, motor_map):
-    """The highest sustainable speed and what limits it (corrected.md 9)."""
-    return sim.top_speed(longitudinal_plant, motor_map)
+def top_speed_solution(corrected_plant, motor_map):
+    """The highest sustainable speed and what limits it (corrected.md 9), on the corrected
+    plant's road-load curve."""
+    return sim.top_speed(corrected_plant, motor_map)
 
 
 @node("km/h", name="top_speed", profile="corrected", eq="= top_speed_solution", role="performance")
@@ -184,9 +188,10 @@ def slope_torque_margin(slope_run):
 
 
 @node(None, profile="corrected", eq="RMS over the first lap of the range run (a lap from rest)")
-def continuous_torque_run(longitudinal_plant, motor_map, cycle, continuous_torque_fraction, range_run):
-    """RMS motor torque and speed over one drive-cycle lap (corrected.md 12)."""
-    return sim.continuous_torque_check(longitudinal_plant, motor_map, cycle,
+def continuous_torque_run(corrected_plant, motor_map, cycle, continuous_torque_fraction, range_run):
+    """RMS motor torque (regenerating torque included) and speed over one drive-cycle lap
+    (corrected.md 12)."""
+    return sim.continuous_torque_check(corrected_plant, motor_map, cycle,
                                        continuous_fraction=continuous_torque_fraction, range_run=range_run)
 
 

@@ -14,6 +14,7 @@ import numpy as np
 from ..engine.errors import BevgraphError, InputError
 from ..engine.node import node
 from ..solvers.tables import DriveCycle, MotorMap, TableError
+from . import generic_motor
 
 DATA_DIR = Path(__file__).resolve().parents[1] / "_data"
 if not DATA_DIR.is_dir():  # editable install / source checkout
@@ -58,9 +59,10 @@ def write_cycle(cycle: DriveCycle, path: Path, source: str = "") -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
-def _read_sections(path: Path) -> tuple[dict[str, str], dict[str, tuple[list[str], np.ndarray]]]:
+def _read_sections(path: Path) -> tuple[dict[str, str], dict[str, tuple[list[str], np.ndarray, list[int]]]]:
+    """Header and sections: name -> (units, rows as an array, the file line of each row)."""
     header: dict[str, str] = {}
-    sections: dict[str, tuple[list[str], list[list[float]]]] = {}
+    sections: dict[str, tuple[list[str], list[list[float]], list[int]]] = {}
     current = None
     try:
         text = path.read_text()
@@ -78,27 +80,28 @@ def _read_sections(path: Path) -> tuple[dict[str, str], dict[str, tuple[list[str
         if line.startswith("["):
             name, _, units = line[1:].partition("]")
             current = name.strip()
-            sections[current] = (units.split(), [])
+            sections[current] = (units.split(), [], [])
             continue
         if current is None:
             raise DataError(f"{path}:{lineno}: data before the first [section]")
         try:
             sections[current][1].append([float(tok) for tok in line.split()])
+            sections[current][2].append(lineno)
         except ValueError:
             raise DataError(f"{path}:{lineno}: not a row of numbers: {line[:40]!r}") from None
     out = {}
-    for name, (units, rows) in sections.items():
+    for name, (units, rows, lines) in sections.items():
         widths = {len(r) for r in rows}
         if len(widths) != 1:
             raise DataError(f"{path}: section [{name}] has rows of different lengths")
-        out[name] = (units, np.array(rows, dtype=float))
+        out[name] = (units, np.array(rows, dtype=float), lines)
     return header, out
 
 
 def _expect_units(path: Path, sections, name: str, units: list[str]) -> np.ndarray:
     if name not in sections:
         raise DataError(f"{path}: missing section [{name}]")
-    got, values = sections[name]
+    got, values, _ = sections[name]
     if got != units:
         raise DataError(f"{path}: section [{name}] has units {' '.join(got) or '(none)'}, expected {' '.join(units)}")
     return values
@@ -164,14 +167,50 @@ def read_cycle(path: str | Path, name: str | None = None) -> DriveCycle:
     return _named(path, lambda: _read_cycle(path, name))
 
 
+CYCLE_MAX_SPEED = 300.0  # [km/h] a drive cycle faster than this is a unit or typing error
+
+
+def check_cycle_physics(path: Path, time: np.ndarray, speed_kmh: np.ndarray, rows: list[str]) -> None:
+    """A drive cycle must be a trace a car can drive: time strictly increasing, speeds within
+    0 .. CYCLE_MAX_SPEED km/h, and a distance above zero. ``rows`` names each sample for the
+    message ("line 12", "row 3")."""
+    for j in range(len(time)):
+        if not (np.isfinite(time[j]) and np.isfinite(speed_kmh[j])):
+            raise DataError(f"{path}: {rows[j]}: time and speed must be finite numbers")
+        if j > 0 and not time[j] > time[j - 1]:
+            raise DataError(f"{path}: {rows[j]}: time {time[j]:g} s does not increase (previous {time[j - 1]:g} s)")
+        if not 0.0 <= speed_kmh[j] <= CYCLE_MAX_SPEED:
+            raise DataError(f"{path}: {rows[j]}: speed {speed_kmh[j]:g} km/h is outside 0 .. {CYCLE_MAX_SPEED:g} km/h")
+    if len(time) < 2 or not np.trapezoid(speed_kmh, time) > 0.0:
+        raise DataError(f"{path}: the cycle covers no distance (it needs two or more rows and a speed above 0)")
+
+
 def _read_cycle(path: Path, name: str | None) -> DriveCycle:
     if path.suffix.lower() == ".mat":
-        return read_mat_cycle(path, name=name or path.stem)
+        cycle = read_mat_cycle(path, name=name or path.stem)
+        check_cycle_physics(path, cycle.time, cycle.speed * 3.6, [f"sample {j + 1}" for j in range(cycle.time.size)])
+        return cycle
     header, sec = _read_sections(path)
     trace = _expect_units(path, sec, "trace", ["s", "km/h"])
     if trace.shape[1] != 2:
         raise DataError(f"{path}: [trace] needs two columns (time, speed)")
+    check_cycle_physics(path, trace[:, 0], trace[:, 1], [f"line {n}" for n in sec["trace"][2]])
     return DriveCycle(name=name or header.get("name", path.stem), time=trace[:, 0], speed=trace[:, 1] / 3.6)
+
+
+def read_csv_cycle(path: Path, name: str) -> DriveCycle:
+    """A FASTSim-layout cycle CSV: columns ``cycSecs`` [s] and ``cycMps`` [m/s] (others ignored)."""
+    import csv
+
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as fh:  # FASTSim's WLTC file starts with a BOM
+            rows = list(csv.DictReader(fh))
+        time = np.array([float(r["cycSecs"]) for r in rows])
+        speed = np.array([float(r["cycMps"]) for r in rows])
+    except (OSError, KeyError, ValueError) as exc:
+        raise DataError(f"cannot read {path}: {exc}") from None
+    check_cycle_physics(path, time, speed * 3.6, [f"line {j + 2}" for j in range(time.size)])
+    return DriveCycle(name=name, time=time, speed=speed)
 
 
 def _loadmat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
@@ -230,10 +269,18 @@ def builtin_names(kind: str) -> tuple[str, ...]:
 
 # ---------------------------------------------------------------- graph nodes
 
-@node(None, eq="built-in map A/B/C or a user's file")
-def motor_map(motor):
-    """Peak-torque curve, efficiency map and catalogue data of the motor + inverter."""
-    return load_table(read_motor, motor) if Path(motor).is_absolute() else builtin_motor(motor)
+@node(None, inputs={"motor_peak_power": "W", "tyre_diameter": "m", "generic_top_speed": "m/s"},
+      eq="built-in map A/B/C, a user's file, or the generic map scaled to P_peak / n_m and ω_max = v_top · i / r")
+def motor_map(motor, motor_peak_power, motor_count, drive_ratio, tyre_diameter, generic_top_speed):
+    """Peak-torque curve, efficiency map and catalogue data of the motor + inverter (the
+    generic motor sized by the motor power, top speed, drive ratio and tyre)."""
+    if Path(motor).is_absolute():
+        return load_table(read_motor, motor)
+    if motor == generic_motor.GENERIC:
+        return generic_motor.scale_motor(builtin_motor(motor), motor_peak_power / motor_count,
+                                         generic_motor.generic_max_speed(generic_top_speed, drive_ratio,
+                                                                         tyre_diameter / 2))
+    return builtin_motor(motor)
 
 
 @node(None, eq="built-in cycle or a user's file")

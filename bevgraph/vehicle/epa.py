@@ -1,0 +1,120 @@
+"""The EPA city and highway tests as nodes (issue 13; docs/validation.md).
+
+The car at its test mass (``test_mass``) drives one lap of the UDDS (the city test) and one of
+the HWFET (the highway test) from rest on a dynamometer: the corrected plant, its road-load
+curve and regenerative braking, the PI driver following the trace, the battery never stopping
+the run. What the EPA reports as the unadjusted consumption is the energy from the wall that
+puts back what the test took from the battery, per distance::
+
+    city_consumption = E_cells(UDDS) / η_charger / distance            [Wh/km]
+    combined_consumption = 0.55 · city + 0.45 · highway
+    label_consumption = combined / 0.7                                   (the label's adjustment)
+    label_range = 0.7 · (0.55 · E_usable / e_city + 0.45 · E_usable / e_highway)
+
+with E_cells the net energy the cells gave up, e_* the cells' energy per km of each test and
+E_usable = useful_capacity · battery_capacity. Each test is an expensive node with a cached
+run. ``EPA_TIME_STEP``: halving it moves the consumption of both example cars by < 0.01 %
+(tests/vehicle/test_epa.py).
+"""
+from __future__ import annotations
+
+import dataclasses
+
+from ..engine.node import Input, node
+from ..solvers import longitudinal as sim
+from .tables import builtin_cycle
+
+EPA_TIME_STEP = 0.05  # [s]
+CITY_CYCLE, HIGHWAY_CYCLE = "udds", "hwfet"
+
+INPUTS = [
+    Input("test_mass_allowance", "kg", 136.08, "EPA test weight above the curb weight (300 lb)", bounds=(0.0, 2000.0)),
+    Input("city_share", "", 0.55, "weight of the city test in the combined consumption and range", bounds=(0.0, 1.0)),
+    Input("label_adjustment", "", 0.7, "EPA label adjustment: label consumption = unadjusted / 0.7, "
+          "label range = 0.7 x unadjusted", bounds=(0.1, 1.0)),
+]
+
+
+@node("kg", inputs={"mass": "kg", "occupants_mass": "kg", "cargo_mass": "kg", "test_mass_allowance": "kg"},
+      eq="m_test = m − m_occupants − m_cargo + 300 lb", role="performance")
+def test_mass(mass, occupants_mass, cargo_mass, test_mass_allowance):
+    """Mass of the car on the EPA tests: the curb mass plus 300 lb (a production car's
+    equivalent test weight replaces it)."""
+    return mass - occupants_mass - cargo_mass + test_mass_allowance
+
+
+@node(None, inputs={"test_mass": "kg"}, eq="corrected plant at m_test")
+def test_plant(corrected_plant, test_mass):
+    """The corrected plant at the test mass: what the dynamometer's inertia and road-load
+    settings represent."""
+    return dataclasses.replace(corrected_plant, mass=test_mass)
+
+
+@node(None, eq="the UDDS (built-in cycle udds)")
+def city_cycle():
+    """The EPA city test's trace: the Urban Dynamometer Driving Schedule, 1369 s, 11.99 km."""
+    return builtin_cycle(CITY_CYCLE)
+
+
+@node(None, eq="the HWFET (built-in cycle hwfet)")
+def highway_cycle():
+    """The EPA highway test's trace: the Highway Fuel Economy Test, 765 s, 16.51 km."""
+    return builtin_cycle(HIGHWAY_CYCLE)
+
+
+@node(None, expensive=True, eq="one UDDS lap from rest, corrected plant at m_test, no battery stop")
+def city_run(test_plant, motor_map, city_cycle):
+    """The EPA city test run with its traces."""
+    return sim.cycle_run(test_plant, motor_map, city_cycle, EPA_TIME_STEP)
+
+
+@node(None, expensive=True, eq="one HWFET lap from rest, corrected plant at m_test, no battery stop")
+def highway_run(test_plant, motor_map, highway_cycle):
+    """The EPA highway test run with its traces."""
+    return sim.cycle_run(test_plant, motor_map, highway_cycle, EPA_TIME_STEP)
+
+
+def _wall_per_km(run: sim.CycleRun, charger_efficiency: float) -> float:
+    return run.energy_per_km / charger_efficiency
+
+
+@node("Wh/km", eq="E_cells(UDDS) / η_charger / distance", role="performance")
+def city_consumption(city_run, charger_efficiency):
+    """Unadjusted EPA city consumption: energy from the wall per km of the UDDS."""
+    return _wall_per_km(city_run, charger_efficiency)
+
+
+@node("Wh/km", eq="E_cells(HWFET) / η_charger / distance", role="performance")
+def highway_consumption(highway_run, charger_efficiency):
+    """Unadjusted EPA highway consumption: energy from the wall per km of the HWFET."""
+    return _wall_per_km(highway_run, charger_efficiency)
+
+
+@node("Wh/km", inputs={"city_consumption": "Wh/km", "highway_consumption": "Wh/km"},
+      eq="c_comb = 0.55 · c_city + 0.45 · c_hwy", role="performance")
+def combined_consumption(city_consumption, highway_consumption, city_share):
+    """Unadjusted combined consumption (55 % city, 45 % highway)."""
+    return city_share * city_consumption + (1.0 - city_share) * highway_consumption
+
+
+@node("Wh/km", inputs={"combined_consumption": "Wh/km"}, eq="c_label = c_comb / 0.7", role="performance")
+def label_consumption(combined_consumption, label_adjustment):
+    """Window-sticker consumption: the combined value with the EPA's 0.7 adjustment."""
+    return combined_consumption / label_adjustment
+
+
+@node("km", inputs={"battery_capacity": "Wh"},
+      eq="0.7 · (0.55 · E_usable / e_city + 0.45 · E_usable / e_hwy), E_usable = f_use · E_bat",
+      role="performance")
+def label_range(city_run, highway_run, battery_capacity, useful_capacity, city_share, label_adjustment):
+    """Window-sticker range: the usable energy over the cells' energy per km of each test,
+    combined 55/45 and adjusted by 0.7."""
+    usable = useful_capacity * battery_capacity  # [Wh]
+    city, highway = usable / city_run.energy_per_km, usable / highway_run.energy_per_km
+    return label_adjustment * (city_share * city + (1.0 - city_share) * highway)
+
+
+@node("km/h", eq="max |v − v_trace| over both tests (EPA tolerance 2 mph = 3.2 km/h)")
+def test_trace_error(city_run, highway_run):
+    """How far the car strayed from the test traces: the largest speed error of both tests."""
+    return 3.6 * max(city_run.speed_error, highway_run.speed_error)

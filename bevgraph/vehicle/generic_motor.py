@@ -1,0 +1,78 @@
+"""The generic motor: a published efficiency curve as a motor map, scaled to a car's motor power.
+
+A production car has no motor-map file, so ``motor = "generic"`` gives it this one. Its
+efficiency (motor and inverter together) is NREL FASTSim 2's generic electric-machine curve: a
+function of the output power as a fraction of the peak power only, for machines of 75 kW and
+more (FASTSim's "large baseline" shifted to its "modern" 95 % peak; FASTSim blends towards a
+much worse small-machine curve below 75 kW, which bevgraph does not)::
+
+    P / P_peak   0     0.02  0.04  0.06  0.08  0.10  0.20  0.40  0.60  0.80  1.00
+    efficiency   0.84  0.86  0.88  0.90  0.91  0.92  0.94  0.95  0.95  0.94  0.93
+
+The same efficiency is used when generating (regenerative braking, |T|). The peak-torque curve
+is that of a permanent-magnet machine: constant torque up to the base speed, then constant
+power up to the maximum speed, with a field-weakening range ``FIELD_WEAKENING_RATIO`` = 3
+(maximum speed / base speed).
+
+``data/motors/generic.txt`` holds this map at a reference size (``REFERENCE_POWER`` per motor,
+``REFERENCE_MAX_SPEED``), written by ``scripts/convert_reference.py``. ``scale_motor`` scales it
+to a car: the speed axes by max_speed / REFERENCE_MAX_SPEED and the torque axes so that the
+peak power is the car's, which keeps every efficiency at the same power fraction. The rule for
+the maximum speed (``generic_max_speed``): the motor reaches it at the car's stated top speed
+(``generic_top_speed``) with the model's drive ratio and tyre. The catalogue values of the
+header (masses, cost) scale with the power; its dimensions stay those of the reference.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..engine.node import Input
+from ..solvers.tables import MotorMap
+
+INPUTS = [
+    Input("motor_peak_power", "kW", 100.0, "peak power of all motors together; sizes the generic motor "
+          "(motor = generic), a catalogue motor has its own", bounds=(1.0, 2000.0)),
+    Input("generic_top_speed", "km/h", 160.0, "top speed at which the generic motor reaches its maximum "
+          "speed (sets that speed from the drive ratio and tyre)", bounds=(30.0, 500.0)),
+]
+
+GENERIC = "generic"
+POWER_FRACTION = (0.00, 0.02, 0.04, 0.06, 0.08, 0.10, 0.20, 0.40, 0.60, 0.80, 1.00)
+EFFICIENCY = (0.84, 0.86, 0.88, 0.90, 0.91, 0.92, 0.94, 0.95, 0.95, 0.94, 0.93)
+FIELD_WEAKENING_RATIO = 3.0
+REFERENCE_POWER = 100e3  # [W] per motor
+REFERENCE_MAX_SPEED = 1000.0  # [rad/s]
+# catalogue values at the reference size: motor A's per kW of its 249.7 kW peak power (the
+# study's catalogue), dimensions those of motor A
+REFERENCE_SPECS = dict(motor_mass=34.0, inverter_mass=14.0, pair_cost=3000.0, motor_diameter=0.39,
+                       inverter_height=0.422, legacy_gearbox="low")
+_SCALED_WITH_POWER = ("motor_mass", "inverter_mass", "pair_cost")
+_GRID = (41, 81)  # torque x speed points of the map
+
+
+def reference_map() -> MotorMap:
+    """The generic map at the reference size (what ``data/motors/generic.txt`` holds)."""
+    base = REFERENCE_MAX_SPEED / FIELD_WEAKENING_RATIO
+    torque_max = REFERENCE_POWER / base
+    field_weakening = np.linspace(base, REFERENCE_MAX_SPEED, 41)
+    peak_speed = np.concatenate(([0.0], field_weakening))
+    peak_torque = np.concatenate(([torque_max], REFERENCE_POWER / field_weakening))
+    map_torque = np.linspace(0.0, torque_max, _GRID[0])
+    map_speed = np.linspace(0.0, REFERENCE_MAX_SPEED, _GRID[1])
+    fraction = np.minimum(np.outer(map_torque, map_speed) / REFERENCE_POWER, 1.0)
+    efficiency = np.interp(fraction, POWER_FRACTION, EFFICIENCY)
+    return MotorMap(GENERIC, peak_speed, peak_torque, map_speed, map_torque, efficiency, specs=dict(REFERENCE_SPECS))
+
+
+def scale_motor(reference: MotorMap, power: float, max_speed: float) -> MotorMap:
+    """The reference map scaled to a peak power [W] per motor and a maximum speed [rad/s]."""
+    speed = max_speed / REFERENCE_MAX_SPEED
+    torque = power / REFERENCE_POWER / speed
+    specs = {k: v * power / REFERENCE_POWER if k in _SCALED_WITH_POWER else v for k, v in reference.specs.items()}
+    return MotorMap(f"{GENERIC} {power / 1e3:.4g} kW", reference.peak_speed * speed, reference.peak_torque * torque,
+                    reference.map_speed * speed, reference.map_torque * torque, reference.efficiency, specs=specs)
+
+
+def generic_max_speed(top_speed: float, drive_ratio: float, tyre_radius: float) -> float:
+    """Motor speed [rad/s] at the top speed [m/s]: the generic motor's maximum speed."""
+    return top_speed * drive_ratio / tyre_radius
