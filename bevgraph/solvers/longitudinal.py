@@ -190,14 +190,16 @@ def check_road_load(f0: float, f1: float, f2: float) -> None:
     for name, value in (("f0", f0), ("f1", f1), ("f2", f2)):
         if not math.isfinite(value):
             raise SimulationError(f"road load {name} = {value!r} is not finite")
-    if f0 < 0.0 or f2 < 0.0:
-        raise SimulationError(f"road load f0 = {f0:g} N and f2 = {f2:g} N/(m/s)^2 must be >= 0")
+    if f0 < 0.0:
+        raise SimulationError(f"road load f0 = {f0:g} N is negative (the curve's constant term, >= 0)")
+    if f2 < 0.0:
+        raise SimulationError(f"road load f2 = {f2:g} N/(m/s)^2 is negative (the curve's drag term, >= 0)")
     # the minimum of the parabola on (0, v_max]: at v = -f1 / (2 f2) when that is inside
     speeds = [ROAD_LOAD_MAX_SPEED] + ([-f1 / (2 * f2)] if f2 > 0 and 0 < -f1 / (2 * f2) < ROAD_LOAD_MAX_SPEED else [])
     low = min(f0 + f1 * v + f2 * v * v for v in speeds)
     if not (low > 0.0 or (f0 > 0.0 and f1 >= 0.0)):
-        raise SimulationError(f"road load f0 + f1 v + f2 v^2 = {f0:g} + {f1:g} v + {f2:g} v^2 N falls to "
-                              f"{low:.3g} N below {ROAD_LOAD_MAX_SPEED * 3.6:.0f} km/h: not a coast-down curve")
+        raise SimulationError(f"road load {f0:g} + ({f1:g}) v + {f2:g} v^2 N falls to {low:.3g} N below "
+                              f"{ROAD_LOAD_MAX_SPEED * 3.6:.0f} km/h: not a coast-down curve (check f1)")
 
 
 @dataclass(frozen=True, eq=False)

@@ -25,7 +25,7 @@ from . import (cg, configuration, cost, driveline, dynamics, energy, epa, frame_
                inputs, layout, layout_checks, mass, performance, profit, suspension, tables)
 
 # in the order the subsystems run (bevgraph order groups its stages by them)
-MODULES = (inputs, tables, generic_motor, configuration, driveline, mass, layout, frame_rail, cg, cost, suspension,
+MODULES = (inputs, generic_motor, tables, configuration, driveline, mass, layout, frame_rail, cg, cost, suspension,
            layout_checks, dynamics, energy, performance, epa, profit)
 
 _HERE = Path(__file__).resolve().parent

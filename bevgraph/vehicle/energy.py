@@ -1,7 +1,7 @@
 """Road load and energy flows of the corrected longitudinal runs (issue 13).
 
 The corrected runs (range, full throttle, slope, continuous torque, the EPA tests) drive the
-``corrected_plant``: the longitudinal plant of the study with
+``corrected_plant`` (``performance.py``): the longitudinal plant of the study with
 
 * the road-load curve F = f0 + f1·v + f2·v² [N] of the nodes ``road_load_f0`` [N],
   ``road_load_f1`` [N/(m/s)] and ``road_load_f2`` [N/(m/s)²]. By default they follow from
@@ -24,11 +24,7 @@ no regeneration, no auxiliary load, no battery or charger losses.
 """
 from __future__ import annotations
 
-import dataclasses
-
-from ..engine.errors import InputError
 from ..engine.node import Input, node
-from ..solvers import longitudinal as sim
 
 INPUTS = [
     Input("regen_fraction", "", 1.0, "share of the driven axles' brake force the motors regenerate, within "
@@ -67,19 +63,3 @@ def road_load_f2(air_density, drag_coefficient, frontal_area):
     """Quadratic term of the road-load curve (aerodynamic drag); a coast-down curve's C term
     replaces it."""
     return 0.5 * air_density * drag_coefficient * frontal_area
-
-
-@node(None, inputs={"road_load_f0": "N", "road_load_f1": "N/(m/s)", "road_load_f2": "N/(m/s)**2",
-                    "auxiliary_power": "W"},
-      eq="longitudinal plant + F = f0 + f1 v + f2 v², regeneration, auxiliary load, battery efficiency")
-def corrected_plant(longitudinal_plant, road_load_f0, road_load_f1, road_load_f2, regen_fraction, regen_axle_share,
-                    auxiliary_power, battery_efficiency):
-    """The plant of the corrected runs: the study's plant with the road-load curve, regenerative
-    braking, the auxiliary load and the battery's efficiency."""
-    try:
-        sim.check_road_load(road_load_f0, road_load_f1, road_load_f2)
-    except sim.SimulationError as exc:
-        raise InputError(f"road_load_f0/f1/f2: {exc}") from None
-    return dataclasses.replace(longitudinal_plant, road_load=(road_load_f0, road_load_f1, road_load_f2),
-                               regen_fraction=regen_fraction, regen_axle_share=regen_axle_share,
-                               auxiliary_power=auxiliary_power, battery_efficiency=battery_efficiency)

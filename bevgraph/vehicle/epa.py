@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 
+from ..engine.errors import InputError
 from ..engine.node import Input, node
 from ..solvers import longitudinal as sim
 from .tables import builtin_cycle
@@ -47,6 +48,8 @@ def test_mass(mass, occupants_mass, cargo_mass, test_mass_allowance):
 def test_plant(corrected_plant, test_mass):
     """The corrected plant at the test mass: what the dynamometer's inertia and road-load
     settings represent."""
+    if not test_mass > 0.0:
+        raise InputError(f"test_mass = {test_mass:g} kg: a test mass must be > 0")
     return dataclasses.replace(corrected_plant, mass=test_mass)
 
 
@@ -63,15 +66,15 @@ def highway_cycle():
 
 
 @node(None, expensive=True, eq="one UDDS lap from rest, corrected plant at m_test, no battery stop")
-def city_run(test_plant, motor_map, city_cycle):
+def city_run(test_plant, traction_motor, city_cycle):
     """The EPA city test run with its traces."""
-    return sim.cycle_run(test_plant, motor_map, city_cycle, EPA_TIME_STEP)
+    return sim.cycle_run(test_plant, traction_motor, city_cycle, EPA_TIME_STEP)
 
 
 @node(None, expensive=True, eq="one HWFET lap from rest, corrected plant at m_test, no battery stop")
-def highway_run(test_plant, motor_map, highway_cycle):
+def highway_run(test_plant, traction_motor, highway_cycle):
     """The EPA highway test run with its traces."""
-    return sim.cycle_run(test_plant, motor_map, highway_cycle, EPA_TIME_STEP)
+    return sim.cycle_run(test_plant, traction_motor, highway_cycle, EPA_TIME_STEP)
 
 
 def _wall_per_km(run: sim.CycleRun, charger_efficiency: float) -> float:

@@ -15,12 +15,17 @@ power up to the maximum speed, with a field-weakening range ``FIELD_WEAKENING_RA
 (maximum speed / base speed).
 
 ``data/motors/generic.txt`` holds this map at a reference size (``REFERENCE_POWER`` per motor,
-``REFERENCE_MAX_SPEED``), written by ``scripts/convert_reference.py``. ``scale_motor`` scales it
-to a car: the speed axes by max_speed / REFERENCE_MAX_SPEED and the torque axes so that the
-peak power is the car's, which keeps every efficiency at the same power fraction. The rule for
-the maximum speed (``generic_max_speed``): the motor reaches it at the car's stated top speed
-(``generic_top_speed``) with the model's drive ratio and tyre. The catalogue values of the
-header (masses, cost) scale with the power; its dimensions stay those of the reference.
+``REFERENCE_MAX_SPEED``), written by ``scripts/convert_reference.py``. ``scale_motor`` scales a
+map's power and speeds, keeping every efficiency at the same power fraction. Two steps use it:
+
+* ``motor_map`` (the static model: masses, cost, gearbox class) is the reference scaled to the
+  car's power per motor, ``motor_peak_power`` / motors, at the reference speed range; the
+  catalogue masses and cost scale with the power, the dimensions stay those of the reference;
+* ``traction_motor`` (the simulations) rescales its speeds by the rule for the maximum speed
+  (``generic_max_speed``): the motor reaches it at the stated top speed ``generic_top_speed``
+  with the model's drive ratio and tyre. With a power-fraction map the drive ratio then moves
+  only the motor speeds, not the car's consumption or performance. The static model does not
+  see this step, so that the masses do not depend on the drive ratio.
 """
 from __future__ import annotations
 
@@ -64,13 +69,14 @@ def reference_map() -> MotorMap:
     return MotorMap(GENERIC, peak_speed, peak_torque, map_speed, map_torque, efficiency, specs=dict(REFERENCE_SPECS))
 
 
-def scale_motor(reference: MotorMap, power: float, max_speed: float) -> MotorMap:
-    """The reference map scaled to a peak power [W] per motor and a maximum speed [rad/s]."""
-    speed = max_speed / REFERENCE_MAX_SPEED
-    torque = power / REFERENCE_POWER / speed
-    specs = {k: v * power / REFERENCE_POWER if k in _SCALED_WITH_POWER else v for k, v in reference.specs.items()}
-    return MotorMap(f"{GENERIC} {power / 1e3:.4g} kW", reference.peak_speed * speed, reference.peak_torque * torque,
-                    reference.map_speed * speed, reference.map_torque * torque, reference.efficiency, specs=specs)
+def scale_motor(motor: MotorMap, power_factor: float, speed_factor: float, name: str) -> MotorMap:
+    """The map with its peak power times power_factor and its speeds times speed_factor (torques
+    times power_factor / speed_factor): every efficiency stays at the same power fraction. The
+    catalogue masses and cost scale with the power."""
+    torque = power_factor / speed_factor
+    specs = {k: v * power_factor if k in _SCALED_WITH_POWER else v for k, v in motor.specs.items()}
+    return MotorMap(name, motor.peak_speed * speed_factor, motor.peak_torque * torque, motor.map_speed * speed_factor,
+                    motor.map_torque * torque, motor.efficiency, specs=specs)
 
 
 def generic_max_speed(top_speed: float, drive_ratio: float, tyre_radius: float) -> float:

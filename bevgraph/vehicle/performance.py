@@ -8,15 +8,18 @@ road-load curve, regenerative braking, auxiliary load and battery losses).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
+from ..engine.errors import InputError
 from ..engine.node import node, requires
 from ..solvers import longitudinal as sim
+from . import generic_motor
 from .configuration import CONFIGURATIONS
 
 _PLANT_UNITS = {
     "mass": "kg", "cg_a": "m", "cg_b": "m", "cg_height": "m", "wheelbase": "m", "tyre_diameter": "m",
-    "vehicle_width": "m", "vehicle_height": "m", "air_density": "kg/m**3", "brake_gain": "N",
+    "frontal_area": "m**2", "air_density": "kg/m**3", "brake_gain": "N",
     "battery_capacity": "J", "gravity": "m/s**2", "driver_kp": "s/m", "driver_ki": "1/m"}
 
 
@@ -33,9 +36,9 @@ def grade_force_with_g():
     return True
 
 
-@node(None, inputs=_PLANT_UNITS, eq="frontal area W103 · H101; driven axles and n_ax from the configuration")
-def longitudinal_plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter, vehicle_width,
-                       vehicle_height, drag_coefficient, air_density, rolling_coefficient, friction_coefficient,
+@node(None, inputs=_PLANT_UNITS, eq="driven axles and n_ax from the configuration")
+def longitudinal_plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, tyre_diameter, frontal_area,
+                       drag_coefficient, air_density, rolling_coefficient, friction_coefficient,
                        brake_gain, driveline_efficiency, drive_ratio, motor_count, battery_capacity, useful_capacity,
                        rotating_mass_factor, gravity, driver_kp, driver_ki, grade_force_includes_g):
     """The study's longitudinal plant (the legacy runs): masses, CG, road loads, driveline, battery, driver."""
@@ -43,7 +46,7 @@ def longitudinal_plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, ty
     front, rear, per_axle = layout.front_driven, layout.rear_driven, layout.motors_per_driven_axle
     return sim.Vehicle(
         mass=mass, cg_a=cg_a, cg_b=cg_b, cg_height=cg_height, wheelbase=wheelbase, tyre_radius=tyre_diameter / 2,
-        frontal_area=vehicle_width * vehicle_height, drag_coefficient=drag_coefficient, air_density=air_density,
+        frontal_area=frontal_area, drag_coefficient=drag_coefficient, air_density=air_density,
         rolling_coefficient=rolling_coefficient, friction_coefficient=friction_coefficient, brake_gain=brake_gain,
         driveline_efficiency=driveline_efficiency, drive_ratio=drive_ratio, motors_per_axle=per_axle,
         motor_count=int(motor_count), front_driven=front, rear_driven=rear, battery_energy=battery_capacity,
@@ -51,48 +54,75 @@ def longitudinal_plant(configuration, mass, cg_a, cg_b, cg_height, wheelbase, ty
         kp=driver_kp, ki=driver_ki, grade_force_with_g=grade_force_includes_g)
 
 
+@node(None, inputs={"road_load_f0": "N", "road_load_f1": "N/(m/s)", "road_load_f2": "N/(m/s)**2",
+                    "auxiliary_power": "W"},
+      eq="longitudinal plant + F = f0 + f1 v + f2 v², regeneration, auxiliary load, battery efficiency")
+def corrected_plant(longitudinal_plant, road_load_f0, road_load_f1, road_load_f2, regen_fraction, regen_axle_share,
+                    auxiliary_power, battery_efficiency):
+    """The plant of the corrected runs: the study's plant with the road-load curve, regenerative
+    braking, the auxiliary load and the battery's efficiency."""
+    try:
+        sim.check_road_load(road_load_f0, road_load_f1, road_load_f2)
+    except sim.SimulationError as exc:
+        raise InputError(str(exc).replace("road load f", "road_load_f", 1)) from None
+    return dataclasses.replace(longitudinal_plant, road_load=(road_load_f0, road_load_f1, road_load_f2),
+                               regen_fraction=regen_fraction, regen_axle_share=regen_axle_share,
+                               auxiliary_power=auxiliary_power, battery_efficiency=battery_efficiency)
+
+
+@node(None, inputs={"tyre_diameter": "m", "generic_top_speed": "m/s"},
+      eq="the motor map; generic: speeds × v_top · i / (r · ω_max), torques ÷ the same")
+def traction_motor(motor, motor_map, drive_ratio, tyre_diameter, generic_top_speed):
+    """The motor the simulations drive: the motor map, the generic one with its maximum speed
+    at the stated top speed (generic_motor.py)."""
+    if motor != generic_motor.GENERIC:
+        return motor_map
+    max_speed = generic_motor.generic_max_speed(generic_top_speed, drive_ratio, tyre_diameter / 2)
+    return generic_motor.scale_motor(motor_map, 1.0, max_speed / motor_map.max_speed, name=motor_map.name)
+
+
 # -- the expensive runs
 
 @node(None, name="max_run", profile="legacy", inputs={"time_step": "s"}, expensive=True,
       eq="ode3, fixed step, full throttle until the battery is empty or 10 000 s")
-def max_run_legacy(longitudinal_plant, motor_map, time_step):
+def max_run_legacy(longitudinal_plant, traction_motor, time_step):
     """The legacy `max` model: full-throttle run with its traces."""
-    return sim.legacy_max_run(longitudinal_plant, motor_map, time_step)
+    return sim.legacy_max_run(longitudinal_plant, traction_motor, time_step)
 
 
 @node(None, name="max_run", profile="corrected", expensive=True, eq="full throttle from rest to 100 km/h, converged step")
-def max_run_corrected(corrected_plant, motor_map):
+def max_run_corrected(corrected_plant, traction_motor):
     """Full-throttle run from rest to 100 km/h with its traces (corrected.md 9)."""
-    return sim.accel_run(corrected_plant, motor_map)
+    return sim.accel_run(corrected_plant, traction_motor)
 
 
 @node(None, name="range_run", profile="legacy", inputs={"time_step": "s"}, expensive=True,
       eq="ode3, PI driver without anti-windup on the repeated cycle, stop when the useful energy is used")
-def range_run_legacy(longitudinal_plant, motor_map, cycle, time_step):
+def range_run_legacy(longitudinal_plant, traction_motor, cycle, time_step):
     """The legacy `range` model on the repeated drive cycle."""
-    return sim.legacy_range_run(longitudinal_plant, motor_map, cycle, time_step)
+    return sim.legacy_range_run(longitudinal_plant, traction_motor, cycle, time_step)
 
 
 @node(None, name="range_run", profile="corrected", expensive=True,
       eq="PI driver with anti-windup on the repeated cycle, regeneration, distance at 95 % energy used")
-def range_run_corrected(corrected_plant, motor_map, cycle):
+def range_run_corrected(corrected_plant, traction_motor, cycle):
     """Range run on the repeated drive cycle (corrected.md 10), with regenerative braking, the
     auxiliary load and the battery's losses (issue 13)."""
-    return sim.range_run(corrected_plant, motor_map, cycle)
+    return sim.range_run(corrected_plant, traction_motor, cycle)
 
 
 @node(None, name="slope_run", profile="legacy", inputs={"time_step": "s", "slope_speed": "m/s"}, expensive=True,
       eq="ode3, PI driver at 30 km/h on the grade for 1000 s")
-def slope_run_legacy(longitudinal_plant, motor_map, time_step, slope_grade, slope_speed):
+def slope_run_legacy(longitudinal_plant, traction_motor, time_step, slope_grade, slope_speed):
     """The legacy `slope` model."""
-    return sim.legacy_slope_run(longitudinal_plant, motor_map, time_step, grade=slope_grade, speed=slope_speed)
+    return sim.legacy_slope_run(longitudinal_plant, traction_motor, time_step, grade=slope_grade, speed=slope_speed)
 
 
 @node(None, name="slope_run", profile="corrected", inputs={"slope_speed": "m/s"},
       eq="steady state: wheel force within traction, torque within 0.7 · peak")
-def slope_run_steady_state(corrected_plant, motor_map, slope_grade, slope_speed, continuous_torque_fraction):
+def slope_run_steady_state(corrected_plant, traction_motor, slope_grade, slope_speed, continuous_torque_fraction):
     """Steady-state check of the 12 % grade at 30 km/h (corrected.md 11)."""
-    return sim.slope_check(corrected_plant, motor_map, grade=slope_grade, speed=slope_speed,
+    return sim.slope_check(corrected_plant, traction_motor, grade=slope_grade, speed=slope_speed,
                            continuous_fraction=continuous_torque_fraction)
 
 
@@ -105,10 +135,10 @@ def top_speed_sampled(max_run):
 
 
 @node(None, eq="min(cut-off speed, root of tractive force = road load)")
-def top_speed_solution(corrected_plant, motor_map):
+def top_speed_solution(corrected_plant, traction_motor):
     """The highest sustainable speed and what limits it (corrected.md 9), on the corrected
     plant's road-load curve."""
-    return sim.top_speed(corrected_plant, motor_map)
+    return sim.top_speed(corrected_plant, traction_motor)
 
 
 @node("km/h", name="top_speed", profile="corrected", eq="= top_speed_solution", role="performance")
@@ -118,9 +148,9 @@ def top_speed_sustainable(top_speed_solution):
 
 
 @node("km/h", eq="ω_max · r / i", role="performance")
-def cutoff_speed(longitudinal_plant, motor_map):
+def cutoff_speed(longitudinal_plant, traction_motor):
     """Speed at which the motor reaches its cut-off speed."""
-    return sim.cutoff_speed(longitudinal_plant, motor_map) * 3.6
+    return sim.cutoff_speed(longitudinal_plant, traction_motor) * 3.6
 
 
 @node("s", name="accel_0_100", profile="legacy", eq="first major step at or above 100 km/h, else 1 s",
@@ -188,10 +218,10 @@ def slope_torque_margin(slope_run):
 
 
 @node(None, profile="corrected", eq="RMS over the first lap of the range run (a lap from rest)")
-def continuous_torque_run(corrected_plant, motor_map, cycle, continuous_torque_fraction, range_run):
+def continuous_torque_run(corrected_plant, traction_motor, cycle, continuous_torque_fraction, range_run):
     """RMS motor torque (regenerating torque included) and speed over one drive-cycle lap
     (corrected.md 12)."""
-    return sim.continuous_torque_check(corrected_plant, motor_map, cycle,
+    return sim.continuous_torque_check(corrected_plant, traction_motor, cycle,
                                        continuous_fraction=continuous_torque_fraction, range_run=range_run)
 
 

@@ -15,6 +15,7 @@ from ..engine.errors import BevgraphError, InputError
 from ..engine.node import node
 from ..solvers.tables import DriveCycle, MotorMap, TableError
 from . import generic_motor
+from .configuration import CONFIGURATIONS
 
 DATA_DIR = Path(__file__).resolve().parents[1] / "_data"
 if not DATA_DIR.is_dir():  # editable install / source checkout
@@ -269,17 +270,17 @@ def builtin_names(kind: str) -> tuple[str, ...]:
 
 # ---------------------------------------------------------------- graph nodes
 
-@node(None, inputs={"motor_peak_power": "W", "tyre_diameter": "m", "generic_top_speed": "m/s"},
-      eq="built-in map A/B/C, a user's file, or the generic map scaled to P_peak / n_m and ω_max = v_top · i / r")
-def motor_map(motor, motor_peak_power, motor_count, drive_ratio, tyre_diameter, generic_top_speed):
+@node(None, inputs={"motor_peak_power": "W"},
+      eq="built-in map A/B/C, a user's file, or the generic map scaled to P_peak / n_m")
+def motor_map(motor, motor_peak_power, configuration):
     """Peak-torque curve, efficiency map and catalogue data of the motor + inverter (the
-    generic motor sized by the motor power, top speed, drive ratio and tyre)."""
+    generic motor sized by the motor power, at its reference speed range)."""
     if Path(motor).is_absolute():
         return load_table(read_motor, motor)
     if motor == generic_motor.GENERIC:
-        return generic_motor.scale_motor(builtin_motor(motor), motor_peak_power / motor_count,
-                                         generic_motor.generic_max_speed(generic_top_speed, drive_ratio,
-                                                                         tyre_diameter / 2))
+        per_motor = motor_peak_power / CONFIGURATIONS[configuration].motors  # the input: read before the counts
+        return generic_motor.scale_motor(builtin_motor(motor), per_motor / generic_motor.REFERENCE_POWER, 1.0,
+                                         name=f"{generic_motor.GENERIC} {per_motor / 1e3:.4g} kW")
     return builtin_motor(motor)
 
 
