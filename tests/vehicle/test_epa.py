@@ -136,6 +136,16 @@ def test_road_load_nodes_follow_the_coefficients_and_can_be_replaced():
     assert m.value("corrected_plant").road_load[2] == pytest.approx(2 * 0.5 * 1.26 * 0.27 * 1.42 * 1.82)
 
 
+def test_without_the_new_losses_the_corrected_final_design_is_unchanged():
+    """Regeneration, auxiliary load and battery losses off: the corrected final design's range
+    and profit before issue 13 (the default road-load curve is exactly the study's road load)."""
+    m = bevgraph.load(cache=False).set(regen_fraction=0, auxiliary_power="0 W", battery_efficiency=1)
+    assert m.value("range") == pytest.approx(162.615835, rel=1e-8)
+    assert m.value("profit") == pytest.approx(2.0246921013e9, rel=1e-9)
+    with_losses = bevgraph.load(cache=False)
+    assert with_losses.value("range") == pytest.approx(194.39, abs=0.01)  # docs/model.md
+
+
 def test_legacy_runs_keep_the_study_plant():
     legacy = bevgraph.load("models/aue881_final.toml", profile="legacy", cache=False)
     assert legacy.value("range") == pytest.approx(162.6164, abs=5e-5)  # published 162.62 km
