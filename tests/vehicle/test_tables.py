@@ -18,7 +18,9 @@ REFERENCE = ROOT.parent / "shared" / "reference"
 def test_converter_reproduces_the_committed_data(tmp_path):
     subprocess.run([sys.executable, str(ROOT / "scripts" / "convert_reference.py"), str(REFERENCE), str(tmp_path)],
                    check=True, capture_output=True)
-    for rel in ("motors/A.txt", "motors/B.txt", "motors/C.txt", "cycles/us06.txt"):
+    for rel in ("motors/A.txt", "motors/B.txt", "motors/C.txt", "motors/generic.txt", "cycles/us06.txt",
+                "cycles/udds.txt", "cycles/hwfet.txt", "cycles/wltc_3b.txt", "cycles/us06_fastsim.txt",
+                "cycles/NOTICE-fastsim", "cycles/LICENSE-fastsim"):
         assert (tmp_path / rel).read_text() == (ROOT / "data" / rel).read_text(), rel
 
 
