@@ -38,7 +38,8 @@ MODES = {  # profile -> mode -> run(plant, motor, cycle, time_step)
 
 def inputs(design: str, profile: str):
     model = bevgraph.load(MODELS[design], profile=profile, cache=False)
-    return (model.value("longitudinal_plant"), model.value("motor_map"), model.value("cycle"),
+    plant = "longitudinal_plant" if profile == "legacy" else "corrected_plant"  # the plant each profile's runs use
+    return (model.value(plant), model.value("traction_motor"), model.value("cycle"),
             model.value("time_step"))
 
 

@@ -212,7 +212,8 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
     Returns v, a, dv/dt, dI/dt, P, omega, T, eta. a_del is the Unit Delay output (legacy) or
-    the starting guess of the instant load transfer (corrected). governed: the corrected
+    the starting guess of the instant load transfer and the brake split's load transfer
+    (corrected). P: the motors' electrical power (legacy), the cells' power (corrected). governed: the corrected
     cut-off limit may act (False while locating the arrival at v_cut).
     """
     peak_w, peak_t, map_w, map_t, table = motor

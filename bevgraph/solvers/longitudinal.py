@@ -8,6 +8,10 @@ every simulation.
 Input
     :class:`Vehicle`: the plant (mass, CG, road loads, driveline, battery energy [J], driver
     gains, and the grade-force variant ``grade_force_with_g``, False for the legacy profile).
+    Only the corrected runs accept its issue-13 additions: a road-load curve ``road_load``
+    (f0 [N], f1 [N/(m/s)], f2 [N/(m/s)^2]) instead of the rolling and drag coefficients,
+    ``regen_fraction`` and ``regen_axle_share`` (regenerative braking), ``auxiliary_power``
+    [W] and ``battery_efficiency``; the legacy runs refuse them.
 
 Legacy profile: the three Simulink models, step for step (fixed-step ode3, L §2-7)
     ``legacy_max_run(vehicle, motor, time_step) -> MaxRun``: full throttle until the battery
@@ -30,6 +34,9 @@ Corrected profile (C 8-12)
 
     ``range_run(vehicle, motor, cycle) -> RangeRun``: distance at which the useful energy is
     used, interpolated between steps.
+
+    ``cycle_run(vehicle, motor, cycle, time_step) -> CycleRun``: one lap from rest with no
+    battery stop (the EPA tests): the net energy the cells gave up, per distance.
 
     ``slope_check(vehicle, motor) -> SlopeCheck`` and
     ``continuous_torque_check(vehicle, motor, cycle) -> TorqueCheck``: steady state on the
@@ -197,7 +204,7 @@ def check_road_load(f0: float, f1: float, f2: float) -> None:
     # the minimum of the parabola on (0, v_max]: at v = -f1 / (2 f2) when that is inside
     speeds = [ROAD_LOAD_MAX_SPEED] + ([-f1 / (2 * f2)] if f2 > 0 and 0 < -f1 / (2 * f2) < ROAD_LOAD_MAX_SPEED else [])
     low = min(f0 + f1 * v + f2 * v * v for v in speeds)
-    if not (low > 0.0 or (f0 > 0.0 and f1 >= 0.0)):
+    if not low > 0.0:
         raise SimulationError(f"road load {f0:g} + ({f1:g}) v + {f2:g} v^2 N falls to {low:.3g} N below "
                               f"{ROAD_LOAD_MAX_SPEED * 3.6:.0f} km/h: not a coast-down curve (check f1)")
 
@@ -284,9 +291,9 @@ class RangeRun(_Run):
 class CycleRun(_Run):
     """One lap of a drive cycle from rest (corrected plant, no battery stop), e.g. an EPA test.
 
-    distance [m]; battery_energy: net energy drawn from the battery over the lap [J] (regenerated
+    distance [m]; battery_energy: net energy the cells gave up over the lap [J] (regenerated
     energy subtracted); energy_per_km = battery_energy / distance [Wh/km]; regenerated: energy
-    the motors returned to the battery while braking [J]; speed_error: the largest |v - v_ref|
+    that charged the cells (net of the auxiliary load meanwhile) [J]; speed_error: the largest |v - v_ref|
     over the lap [m/s] (how well the car followed the trace).
     """
 
@@ -623,9 +630,10 @@ def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpola
 def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
     """Highest sustainable speed on the flat (C 9): min(cut-off, first root of force surplus).
 
-    The surplus is the full-throttle traction-limited force minus the road load with static
-    normal loads (a = 0). On each segment of the peak-torque curve it is concave, so the first
-    breakpoint with surplus <= 0 brackets the first root.
+    The surplus is the full-throttle traction-limited force minus the road load (the corrected
+    plant's curve); it has the sign, and the root, of the surplus with static normal loads
+    (a = 0). On each segment of the peak-torque curve it is concave, so the first breakpoint
+    with surplus <= 0 brackets the first root.
     """
     p = _params(vehicle, motor, 1.0, corrected=True)
     p[_k.OMEGA_MAX] = math.inf  # the cut-off is the separate bound; up to it the curve holds

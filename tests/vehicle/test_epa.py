@@ -124,6 +124,19 @@ def test_regeneration_within_the_motor_torque():
     assert off.value("city_consumption") > 1.3 * bevgraph.load(EPA_MODEL, cache=False).value("city_consumption")
 
 
+@pytest.mark.parametrize("configuration", ["FWD1", "AWD2"])
+def test_regeneration_changes_the_energy_not_the_motion(configuration):
+    """The motors replace friction brake force, they do not add to it: with the same brake
+    split the speed trace is the same with and without regeneration, and only the energy
+    differs (by the regenerated energy)."""
+    m = bevgraph.load(EPA_MODEL, cache=False).set(configuration=configuration)
+    on = m.value("city_run")
+    off = bevgraph.load(EPA_MODEL, cache=False).set(configuration=configuration, regen_fraction=0).value("city_run")
+    np.testing.assert_array_equal(on.trace.speed, off.trace.speed)
+    assert on.battery_energy < off.battery_energy
+    assert np.any(on.trace.power < 0) and not np.any(off.trace.motor_torque < 0)
+
+
 def test_road_load_nodes_follow_the_coefficients_and_can_be_replaced():
     m = bevgraph.load(cache=False)
     mass, g = m.value("mass"), m.value("gravity")
