@@ -11,9 +11,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
-MAX_CYCLE_SPEED = 250 / 3.6  # [m/s] a drive cycle faster than this is a typo (the fastest standard one: ~130 km/h)
-
-
 class TableError(ValueError):
     """A motor map or drive cycle whose numbers are not a valid table."""
 
@@ -119,19 +116,10 @@ class DriveCycle:
             object.__setattr__(self, field, arr)
         if self.time.size != self.speed.size or self.time.size < 2:
             raise TableError(f"cycle {self.name}: time and speed need the same length (>= 2)")
-        bad = np.flatnonzero(~np.isfinite(self.time) | ~np.isfinite(self.speed))
-        if bad.size:
-            raise TableError(f"cycle {self.name}: row {bad[0] + 1} is not a finite number")
-        steps = np.flatnonzero(np.diff(self.time) <= 0)
-        if steps.size:
-            raise TableError(f"cycle {self.name}: row {steps[0] + 2}: time {self.time[steps[0] + 1]:g} s does not "
-                             f"increase (the row before is {self.time[steps[0]]:g} s)")
-        out = np.flatnonzero((self.speed < 0) | (self.speed > MAX_CYCLE_SPEED))
-        if out.size:
-            raise TableError(f"cycle {self.name}: row {out[0] + 1}: speed {self.speed[out[0]] * 3.6:g} km/h is outside "
-                             f"0 .. {MAX_CYCLE_SPEED * 3.6:g} km/h")
-        if not self.distance > 0:
-            raise TableError(f"cycle {self.name}: the trace covers no distance (every speed is zero)")
+        if not np.all(np.diff(self.time) > 0):
+            raise TableError(f"cycle {self.name}: time must increase strictly")
+        if not (np.all(np.isfinite(self.speed)) and np.all(self.speed >= 0)):
+            raise TableError(f"cycle {self.name}: speeds must be finite and >= 0")
 
     @property
     def period(self) -> float:

@@ -65,10 +65,10 @@ def write_cycle(tmp_path, rows) -> Path:
 
 
 @pytest.mark.parametrize("rows, message", [
-    ([(0, 0), (1, 0), (2, 0)], "the trace covers no distance"),
-    ([(0, 0), (10, 500), (20, 0)], "row 2: speed 500 km/h is outside 0 .. 250 km/h"),
-    ([(0, 0), (10, -3), (20, 0)], "row 2: speed -3 km/h is outside"),
-    ([(0, 0), (10, 30), (10, 20), (30, 0)], "row 3: time 10 s does not increase"),
+    ([(0, 0), (1, 0), (2, 0)], "the cycle covers no distance"),
+    ([(0, 0), (10, 500), (20, 0)], "line 4: speed 500 km/h is outside 0 .. 300 km/h"),
+    ([(0, 0), (10, -3), (20, 0)], "line 4: speed -3 km/h is outside"),
+    ([(0, 0), (10, 30), (10, 20), (30, 0)], "line 5: time 10 s does not increase"),
 ])
 def test_cycles_out_of_physics_name_the_row(tmp_path, rows, message):
     path = write_cycle(tmp_path, rows)
