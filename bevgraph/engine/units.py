@@ -104,7 +104,7 @@ def is_unit(text: str) -> bool:
 @lru_cache(maxsize=None)
 def _pure_unit(text: str) -> pint.Unit | None:
     """The unit ``text`` names, or None when it is not a unit expression of magnitude 1."""
-    if text[0] in "0123456789.+-:,;=":
+    if text[0] in "0123456789.+-:,;=" and not text.startswith("1/"):  # '1/m' is a unit; '5kWh' is not
         return None
     try:
         q = ureg.parse_expression(text)

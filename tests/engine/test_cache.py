@@ -28,7 +28,8 @@ from bevgraph.explore.rail_sizing import SectionChoice
 
 KEY = "ab" + "0" * 62
 OTHER = "cd" + "1" * 62
-EXPENSIVE = {"corrected": ("max_run", "range_run"), "legacy": ("skidpad_run", "max_run", "range_run", "slope_run")}
+EPA = ("city_run", "highway_run")
+EXPENSIVE = {"corrected": ("max_run", "range_run", *EPA), "legacy": ("skidpad_run", "max_run", "range_run", "slope_run", *EPA)}
 RESULT_TYPES = {"MaxRun", "AccelRun", "RangeRun", "SlopeRun", "TorqueCheck", "Trace", "SkidpadResult",
                 "CorrectedSkidpadResult", "TopSpeed", "SlopeCheck", "SectionChoice"}
 

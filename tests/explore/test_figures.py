@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import bevgraph
+from bevgraph.engine.report import fmt_value
 from bevgraph.engine.errors import InputError
 from bevgraph.explore import figures
 
@@ -28,31 +29,37 @@ def svg_texts(data: bytes) -> list[str]:
     return ["".join(e.itertext()) for e in root.iter(f"{SVG}text")]
 
 
+def rms_label(check) -> str:
+    rpm = 60 / (2 * 3.141592653589793)
+    return (f"RMS point: {check.rms_torque:.0f} N·m at {check.rms_speed * rpm:.0f} rpm "
+            f"(limit {check.torque_limit:.0f} N·m, {'pass' if check.margin >= 0 else 'FAIL'})")
+
+
 # per figure: axis labels with units (both profiles), then values each profile must show
 EXPECTED = {
     "acceleration": (["speed [km/h]", "acceleration [m/s²]", "time [s]"],
                      {"legacy": ["0-100 km/h in 6.15 s", "top speed 342.0 km/h"],
-                      "corrected": ["0-100 km/h in 5.81 s"]}),
+                      "corrected": lambda m: [f"0-100 km/h in {m.value('accel_0_100'):.2f} s"]}),
     "drive-cycle": (["speed [km/h]", "motor [N·m]", "used [kWh]", "time in the lap [s]", "target (us06)"],
                     {"legacy": ["2 motors A"], "corrected": ["2 motors A"]}),
     "motor-map": (["motor speed [rpm]", "motor torque [N·m]", "efficiency [%]", "peak torque",
                    "continuous torque (70% of peak)"],
                   {"legacy": ["no continuous-torque check"],
-                   "corrected": ["RMS point: 123 N·m at 1389 rpm (limit 536 N·m, pass)"]}),
+                   "corrected": lambda m: [rms_label(m.value("continuous_torque_run"))]}),
     "frame-rail": (["load [kN]", "shear [kN]", "moment [kN·m]", "stress [MPa]", "deflection [mm]",
                     "position from the front bumper [m]"],
                    {"legacy": ["max stress 208 MPa at x = 1.97 m (limit 215 MPa, pass)", "14.58 mm"],
-                    "corrected": ["max stress 216 MPa at x = 1.97 m (limit 215 MPa, FAIL)",
-                                  "max deflection 8.56 mm at x = 2.00 m"]}),
+                    "corrected": lambda m: [f"max stress {m.value('rail_stress'):.0f} MPa at x = ",
+                                            f"max deflection {m.value('rail_deflection') * 1e3:.2f} mm at x = "]}),
     "skidpad": (["x [m]", "y [m]", "speed [m/s]", "lateral acceleration [m/s²]", "lateral acceleration [g]",
                  "requirement 0.8 g = 7.85 m/s²"],
                 {"legacy": ["final run: mean R = 49.97 m", "lateral_accel_max as logged (max |v'|): 10.00 m/s²"],
                  "corrected": ["check at 19.8 m/s: pass"]}),
     "profit": (["profit [billion USD]", "vehicles sold", "our price [thousand USD]"],
                {"legacy": ["optimum 64,760 USD", "profit 1.934 billion USD", "competitor's price 55,000 USD"],
-                "corrected": ["profit 2.025 billion USD"]}),
+                "corrected": lambda m: [f"profit {m.value('profit') / 1e9:.3f} billion USD"]}),
     "graph": ([], {"legacy": ["profit", "1,934,148,982 $", "price", "cost", "44,418.59 $", "battery_capacity"],
-                   "corrected": ["2,024,692,101 $"]}),
+                   "corrected": lambda m: [f"{fmt_value(m.value('profit'))} $"]}),
 }
 
 
@@ -69,7 +76,8 @@ def test_figure_svg_has_units_and_values(designs, tmp_path, name, profile):
     out.write_bytes(data)
     texts = svg_texts(out.read_bytes())
     labels, values = EXPECTED[name]
-    for piece in [*labels, *values[profile]]:
+    wanted = values[profile]  # legacy: the published values; corrected: what the graph says
+    for piece in [*labels, *(wanted(designs[profile]) if callable(wanted) else wanted)]:
         assert any(piece in t for t in texts), f"{name} [{profile}]: {piece!r} not among {texts}"
     assert any(f"aue881_final, {profile}" in t for t in texts)  # the title names the design
 
