@@ -49,9 +49,9 @@ def cli():
     """bevgraph: battery-electric-vehicle concept design as an equation graph with units."""
 
 
-from . import explore_commands, model_commands  # noqa: E402  (they add their commands to cli)
+from . import draw_commands, explore_commands, model_commands  # noqa: E402  (they add their commands to cli)
 
-for _module in (model_commands, explore_commands):
+for _module in (model_commands, explore_commands, draw_commands):
     _module.register(cli)
 
 

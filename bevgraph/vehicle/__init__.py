@@ -22,10 +22,10 @@ UNITS = (
 define_units(UNITS)
 
 from . import (cg, configuration, cost, driveline, dynamics, frame_rail, inputs, layout,  # noqa: E402
-               layout_checks, mass, performance, profit, suspension, tables)
+               layout_checks, mass, package, performance, profit, suspension, tables)
 
 # in the order the subsystems run (bevgraph order groups its stages by them)
-MODULES = (inputs, tables, configuration, driveline, mass, layout, frame_rail, cg, cost, suspension,
+MODULES = (inputs, tables, configuration, driveline, mass, layout, package, frame_rail, cg, cost, suspension,
            layout_checks, dynamics, performance, profit)
 
 _HERE = Path(__file__).resolve().parent

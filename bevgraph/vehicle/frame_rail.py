@@ -81,10 +81,41 @@ def rear_cargo_bay(cargo_mass, cargo_front_share):
     return cargo_mass * (1.0 - cargo_front_share)
 
 
-@node(None, inputs={
-    "front_cargo_load": "kg", "rear_cargo_load": "kg", "front_battery_load": "kg", "rear_battery_load": "kg",
-    "motor_mass": "kg", "inverter_mass": "kg", "gearbox_mass": "kg", "differential_mass": "kg", "axle_mass": "kg",
-    "infotainment_mass": "kg", "occupants_mass": "kg", "sunroof_mass": "kg", "body_mass": "kg",
+LOAD_ORDER = ("front cargo", "front motors", "front inverters", "front gearbox", "front differential", "front axle",
+              "front battery", "infotainment", "front passengers", "sunroof", "body", "rear passengers",
+              "rear motors", "rear inverters", "rear gearbox", "rear differential", "rear axle", "rear battery",
+              "rear cargo")
+
+_MASSES = {"front_cargo_load": "kg", "rear_cargo_load": "kg", "front_battery_load": "kg", "rear_battery_load": "kg",
+           "motor_mass": "kg", "inverter_mass": "kg", "gearbox_mass": "kg", "differential_mass": "kg",
+           "axle_mass": "kg", "infotainment_mass": "kg", "occupants_mass": "kg", "sunroof_mass": "kg",
+           "body_mass": "kg"}
+
+
+def _load_masses(front_axle_motors, rear_axle_motors, front_cargo_load, rear_cargo_load, front_battery_load,
+                 rear_battery_load, motor_mass, inverter_mass, gearbox_mass, differential_mass, axle_mass,
+                 infotainment_mass, occupants_mass, sunroof_mass, body_mass) -> dict[str, float]:
+    """Mass [kg] of each item of the load list (a drive unit's items are zero on an undriven axle)."""
+    front_driven, rear_driven = float(front_axle_motors > 0), float(rear_axle_motors > 0)
+    return {"front cargo": front_cargo_load, "front motors": front_axle_motors * motor_mass,
+            "front inverters": front_axle_motors * inverter_mass, "front gearbox": front_driven * gearbox_mass,
+            "front differential": front_driven * differential_mass, "front axle": axle_mass,
+            "front battery": front_battery_load, "infotainment": infotainment_mass,
+            "front passengers": occupants_mass / 2, "sunroof": sunroof_mass, "body": body_mass,
+            "rear passengers": occupants_mass / 2, "rear motors": rear_axle_motors * motor_mass,
+            "rear inverters": rear_axle_motors * inverter_mass, "rear gearbox": rear_driven * gearbox_mass,
+            "rear differential": rear_driven * differential_mass, "rear axle": axle_mass,
+            "rear battery": rear_battery_load, "rear cargo": rear_cargo_load}
+
+
+def _load_list(masses: dict[str, float], positions: dict[str, tuple[float, float]]) -> LoadList:
+    return LoadList(LOAD_ORDER, np.array([masses[k] for k in LOAD_ORDER], dtype=float),
+                    np.array([positions[k][0] for k in LOAD_ORDER], dtype=float),
+                    np.array([positions[k][1] for k in LOAD_ORDER], dtype=float))
+
+
+@node(None, name="rail_loads", profile="legacy", inputs={
+    **_MASSES,
     "x_front_cargo": "m", "front_motor_position": "m", "x_front_gearbox": "m", "front_axle_position": "m",
     "x_front_battery": "m", "x_infotainment": "m", "x_front_passengers": "m", "x_sunroof": "m",
     "vehicle_length": "m", "x_rear_passengers": "m", "rear_motor_position": "m", "x_rear_gearbox": "m",
@@ -92,42 +123,78 @@ def rear_cargo_bay(cargo_mass, cargo_front_share):
     "ground_clearance": "m", "cargo_cg_offset": "m", "battery_cg_offset": "m", "motor_diameter": "m",
     "inverter_height": "m", "gearbox_cg_offset": "m", "driveline_cg_height": "m", "front_h_point": "m",
     "rear_h_point": "m", "vehicle_height": "m", "body_cg_height": "m"},
-    eq="the scripts' 19 point masses, in their order, at (x, y)")
-def rail_loads(front_axle_motors, rear_axle_motors, front_cargo_load, rear_cargo_load, front_battery_load,
-               rear_battery_load, motor_mass, inverter_mass, gearbox_mass, differential_mass, axle_mass,
-               infotainment_mass, occupants_mass, sunroof_mass, body_mass,
-               x_front_cargo, front_motor_position, x_front_gearbox, front_axle_position, x_front_battery,
-               x_infotainment, x_front_passengers, x_sunroof, vehicle_length, x_rear_passengers,
-               rear_motor_position, x_rear_gearbox, rear_axle_position, x_rear_battery, x_rear_cargo,
-               ground_clearance, cargo_cg_offset, battery_cg_offset, motor_diameter, inverter_height,
-               gearbox_cg_offset, driveline_cg_height, front_h_point, rear_h_point, vehicle_height, body_cg_height):
-    """The frame rail's point loads (masses; one beam carries everything, unsprung excluded)."""
+    eq="the scripts' 19 point masses, in their order, at the layout's (x, y)")
+def rail_loads_layout(front_axle_motors, rear_axle_motors, front_cargo_load, rear_cargo_load, front_battery_load,
+                      rear_battery_load, motor_mass, inverter_mass, gearbox_mass, differential_mass, axle_mass,
+                      infotainment_mass, occupants_mass, sunroof_mass, body_mass,
+                      x_front_cargo, front_motor_position, x_front_gearbox, front_axle_position, x_front_battery,
+                      x_infotainment, x_front_passengers, x_sunroof, vehicle_length, x_rear_passengers,
+                      rear_motor_position, x_rear_gearbox, rear_axle_position, x_rear_battery, x_rear_cargo,
+                      ground_clearance, cargo_cg_offset, battery_cg_offset, motor_diameter, inverter_height,
+                      gearbox_cg_offset, driveline_cg_height, front_h_point, rear_h_point, vehicle_height,
+                      body_cg_height):
+    """The frame rail's point loads as the scripts placed them (masses; unsprung excluded)."""
+    masses = _load_masses(front_axle_motors, rear_axle_motors, front_cargo_load, rear_cargo_load, front_battery_load,
+                          rear_battery_load, motor_mass, inverter_mass, gearbox_mass, differential_mass, axle_mass,
+                          infotainment_mass, occupants_mass, sunroof_mass, body_mass)
     h0 = ground_clearance
-    front_driven, rear_driven = float(front_axle_motors > 0), float(rear_axle_motors > 0)
     y_cargo, y_battery, y_wheel = h0 + cargo_cg_offset, h0 + battery_cg_offset, driveline_cg_height
-    items = [
-        ("front cargo", front_cargo_load, x_front_cargo, y_cargo),
-        ("front motors", front_axle_motors * motor_mass, front_motor_position, h0 + motor_diameter / 2),
-        ("front inverters", front_axle_motors * inverter_mass, front_motor_position, h0 + inverter_height / 2),
-        ("front gearbox", front_driven * gearbox_mass, x_front_gearbox, h0 + gearbox_cg_offset),
-        ("front differential", front_driven * differential_mass, x_front_gearbox, y_wheel),
-        ("front axle", axle_mass, front_axle_position, y_wheel),
-        ("front battery", front_battery_load, x_front_battery, y_battery),
-        ("infotainment", infotainment_mass, x_infotainment, front_h_point),
-        ("front passengers", occupants_mass / 2, x_front_passengers, front_h_point),
-        ("sunroof", sunroof_mass, x_sunroof, vehicle_height),
-        ("body", body_mass, vehicle_length / 2, body_cg_height),
-        ("rear passengers", occupants_mass / 2, x_rear_passengers, rear_h_point),
-        ("rear motors", rear_axle_motors * motor_mass, rear_motor_position, h0 + motor_diameter / 2),
-        ("rear inverters", rear_axle_motors * inverter_mass, rear_motor_position, h0 + inverter_height / 2),
-        ("rear gearbox", rear_driven * gearbox_mass, x_rear_gearbox, h0 + gearbox_cg_offset),
-        ("rear differential", rear_driven * differential_mass, x_rear_gearbox, y_wheel),
-        ("rear axle", axle_mass, rear_axle_position, y_wheel),
-        ("rear battery", rear_battery_load, x_rear_battery, y_battery),
-        ("rear cargo", rear_cargo_load, x_rear_cargo, y_cargo),
-    ]
-    labels, masses, xs, ys = zip(*items)
-    return LoadList(labels, np.array(masses, dtype=float), np.array(xs, dtype=float), np.array(ys, dtype=float))
+    positions = {
+        "front cargo": (x_front_cargo, y_cargo), "front motors": (front_motor_position, h0 + motor_diameter / 2),
+        "front inverters": (front_motor_position, h0 + inverter_height / 2),
+        "front gearbox": (x_front_gearbox, h0 + gearbox_cg_offset), "front differential": (x_front_gearbox, y_wheel),
+        "front axle": (front_axle_position, y_wheel), "front battery": (x_front_battery, y_battery),
+        "infotainment": (x_infotainment, front_h_point), "front passengers": (x_front_passengers, front_h_point),
+        "sunroof": (x_sunroof, vehicle_height), "body": (vehicle_length / 2, body_cg_height),
+        "rear passengers": (x_rear_passengers, rear_h_point),
+        "rear motors": (rear_motor_position, h0 + motor_diameter / 2),
+        "rear inverters": (rear_motor_position, h0 + inverter_height / 2),
+        "rear gearbox": (x_rear_gearbox, h0 + gearbox_cg_offset), "rear differential": (x_rear_gearbox, y_wheel),
+        "rear axle": (rear_axle_position, y_wheel), "rear battery": (x_rear_battery, y_battery),
+        "rear cargo": (x_rear_cargo, y_cargo)}
+    return _load_list(masses, positions)
+
+
+@node(None, name="rail_loads", profile="corrected", inputs={
+    **_MASSES, "front_axle_position": "m", "rear_axle_position": "m", "driveline_cg_height": "m",
+    "x_infotainment": "m", "front_h_point": "m", "x_sunroof": "m", "vehicle_height": "m", "vehicle_length": "m",
+    "body_cg_height": "m"},
+    eq="the 19 point masses at the centroids of their side-view shapes (occupants: the manikins' mass centroids)")
+def rail_loads_from_package(front_axle_motors, rear_axle_motors, front_cargo_load, rear_cargo_load,
+                            front_battery_load, rear_battery_load, motor_mass, inverter_mass, gearbox_mass,
+                            differential_mass, axle_mass, infotainment_mass, occupants_mass, sunroof_mass, body_mass,
+                            side_view, front_axle_position, rear_axle_position, driveline_cg_height,
+                            x_infotainment, front_h_point, x_sunroof, vehicle_height, vehicle_length,
+                            body_cg_height):
+    """The frame rail's point loads at the package's shapes: the same boxes the package checks
+    and the drawing use (masses; unsprung excluded)."""
+    masses = _load_masses(front_axle_motors, rear_axle_motors, front_cargo_load, rear_cargo_load, front_battery_load,
+                          rear_battery_load, motor_mass, inverter_mass, gearbox_mass, differential_mass, axle_mass,
+                          infotainment_mass, occupants_mass, sunroof_mass, body_mass)
+    positions = {"front axle": (front_axle_position, driveline_cg_height),
+                 "rear axle": (rear_axle_position, driveline_cg_height),
+                 "infotainment": (x_infotainment, front_h_point), "sunroof": (x_sunroof, vehicle_height),
+                 "body": (vehicle_length / 2, body_cg_height),
+                 "front passengers": side_view.occupants[0].cg, "rear passengers": side_view.occupants[1].cg}
+    positions.update(package_positions(side_view))
+    for item in LOAD_ORDER:  # an undriven axle's drive unit or an empty pack carries no mass: put it at its axle
+        if item not in positions:
+            positions[item] = positions["front axle" if item.startswith("front") else "rear axle"]
+    return _load_list(masses, positions)
+
+
+def package_positions(side_view) -> dict[str, tuple[float, float]]:
+    """Load-list item -> centroid (x, z) [m] of its shape in the side view."""
+    items = {"motor": "motors", "inverter": "inverters", "gearbox": "gearbox", "differential": "differential",
+             "battery": "battery"}
+    out = {}
+    for shape in side_view.components:
+        end = shape.name.split(" ", 1)[0]
+        out[f"{end} {items[shape.kind]}"] = shape.centroid
+    for bay in side_view.bays:
+        if not bay.geometry.is_empty:
+            out[f"{bay.name.split(' ', 1)[0]} cargo"] = bay.centroid
+    return out
 
 
 @node("kg", inputs={"frame_mass": "kg"}, eq="Σ point masses + frame")

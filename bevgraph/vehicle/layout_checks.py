@@ -1,44 +1,30 @@
 """Side-view layout requirements of the problem statement (corrected profile).
 
-The legacy study never computed these (legacy-static-lateral.md §13). The ramp angles use the
-tyre-tangent construction: a ramp touching the tyre and the lowest body point (the ground
-clearance line) at the bumper or at mid-wheelbase.
+The legacy study never computed these (legacy-static-lateral.md §13). The ramp angles and the
+ground clearance come from the side-view package (``package.py``): the tyre-tangent ramp
+through the lowest points of the real shapes ahead of, behind and between the axles.
 """
 from __future__ import annotations
-
-import math
 
 from ..engine.node import node, requires
 
 
-def ramp_angle(run: float, clearance: float, tyre_radius: float) -> float:
-    """Angle [deg] of a ramp through a body point ``run`` [m] ahead of the wheel centre at
-    height ``clearance`` [m], tangent to the tyre of ``tyre_radius`` [m] standing on the ground."""
-    d = math.hypot(run, tyre_radius - clearance)
-    if d <= tyre_radius:  # the body point is inside the tyre's reach: any ramp touches the tyre first
-        return 90.0
-    return math.degrees(math.asin(tyre_radius / d) - math.atan2(tyre_radius - clearance, run))
-
-
-_GEOMETRY = {"ground_clearance": "m", "tyre_diameter": "m"}
-
-
-@node("deg", profile="corrected", inputs={**_GEOMETRY, "front_overhang": "m"}, eq="tyre-tangent ramp to the front overhang at H156")
-def approach_angle(front_overhang, ground_clearance, tyre_diameter):
+@node("deg", profile="corrected", eq="tyre-tangent ramp to the binding point ahead of the front axle")
+def approach_angle(approach_ramp):
     """Approach angle."""
-    return ramp_angle(front_overhang, ground_clearance, tyre_diameter / 2)
+    return approach_ramp.angle
 
 
-@node("deg", profile="corrected", inputs={**_GEOMETRY, "rear_overhang": "m"}, eq="tyre-tangent ramp to the rear overhang at H156")
-def departure_angle(rear_overhang, ground_clearance, tyre_diameter):
+@node("deg", profile="corrected", eq="tyre-tangent ramp to the binding point behind the rear axle")
+def departure_angle(departure_ramp):
     """Departure angle."""
-    return ramp_angle(rear_overhang, ground_clearance, tyre_diameter / 2)
+    return departure_ramp.angle
 
 
-@node("deg", profile="corrected", inputs={**_GEOMETRY, "wheelbase": "m"}, eq="2 × tyre-tangent ramp to mid-wheelbase at H156")
-def breakover_angle(wheelbase, ground_clearance, tyre_diameter):
+@node("deg", profile="corrected", eq="front + rear tyre-tangent ramps through the binding point between the axles")
+def breakover_angle(breakover_ramp):
     """Ramp breakover angle."""
-    return 2 * ramp_angle(wheelbase / 2, ground_clearance, tyre_diameter / 2)
+    return breakover_ramp.angle
 
 
 @node("deg", profile="corrected", inputs={"approach_angle": "deg", "min_ramp_angle": "deg"},
@@ -65,13 +51,13 @@ def breakover_angle_margin(breakover_angle, min_breakover_angle):
     return breakover_angle - min_breakover_angle
 
 
-@node("mm", profile="corrected", inputs={"ground_clearance": "mm", "min_ground_clearance": "mm"},
-      eq="H156 − H156_min",
+@node("mm", profile="corrected", eq="z_lowest − H156_min (every shape but the wheels)",
       requirement=requires("ground_clearance_ok", ">= 0", "Ground clearance at least 130 mm fully laden."))
-def ground_clearance_margin(ground_clearance, min_ground_clearance):
-    """Ground clearance to spare. The whole model is the laden car (its mass carries the four
-    occupants and the cargo, i.e. GVWR), so H156 is read as the laden ride height."""
-    return ground_clearance - min_ground_clearance
+def ground_clearance_margin(lowest_point):
+    """Ground clearance to spare under the lowest shape. The whole model is the laden car
+    (its mass carries the four occupants and the cargo, i.e. GVWR), so the shapes stand at
+    the laden ride height H156."""
+    return lowest_point.value
 
 
 @node("mm", profile="corrected", inputs={"wheelbase": "mm", "required_wheelbase": "mm"},
@@ -80,14 +66,6 @@ def ground_clearance_margin(ground_clearance, min_ground_clearance):
 def wheelbase_margin(wheelbase, required_wheelbase):
     """How close the wheelbase is to the fixed 2700 mm (positive within half a millimetre)."""
     return 0.5 - abs(wheelbase - required_wheelbase)
-
-
-@node("", profile="corrected", inputs={"cargo_mass": "kg", "required_cargo_mass": "kg",
-      "cargo_space": "m**3", "cargo_volume": "m**3"}, eq="min(m_c / m_c,req, V_space / V_req) − 1",
-      requirement=requires("cargo_ok", ">= 0", "Carries 28 kg and 0.30 m³ of cargo."))
-def cargo_margin(cargo_mass, required_cargo_mass, cargo_space, cargo_volume):
-    """Relative cargo capacity to spare (mass and volume, the tighter one)."""
-    return min(cargo_mass / required_cargo_mass, cargo_space / cargo_volume) - 1.0
 
 
 @node("mm", profile="corrected",

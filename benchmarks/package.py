@@ -1,0 +1,54 @@
+"""Time the side-view package adds per design evaluation (corrected profile).
+
+For each design (configuration x motor x battery), the static outputs are evaluated first;
+then the package nodes and checks are timed on their own (what they add on top). The CG and
+rail loads read the package too, so a third figure times the static outputs with and without
+their package ancestors already known.
+
+Run: python benchmarks/package.py   (target: < 2 ms per design for the package nodes, warm)
+"""
+from __future__ import annotations
+
+import itertools
+import time
+
+import bevgraph
+
+STATIC = ("mass", "cost", "rail_stress", "rail_deflection", "cg_ratio", "cg_height", "kus",
+          "rail_stress_ok", "rail_deflection_ok", "cg_ok")
+PACKAGE = ("battery_clearance_ok", "battery_rail_ok", "battery_width_ok", "packaging_ok", "vision_ok",
+           "head_room_ok", "cargo_ok", "ground_clearance_ok", "approach_angle_ok", "departure_angle_ok",
+           "breakover_angle_ok")
+
+
+def main() -> None:
+    m = bevgraph.load("models/aue881_sweep.toml", profile="corrected", cache=False)
+    designs = list(itertools.product(("FWD1", "RWD2", "AWD4"), "ABC", range(30, 130, 10)))
+    for n in (*STATIC, *PACKAGE):
+        m.value(n)
+    static = package = 0.0
+    for config, motor, kwh in designs:
+        m.set(configuration=config, motor=motor, battery_capacity=float(kwh))
+        start = time.perf_counter()
+        for n in STATIC:  # includes the package shapes the CG and the rail loads read
+            m.value(n)
+        middle = time.perf_counter()
+        for n in PACKAGE:
+            m.value(n)
+        static += middle - start
+        package += time.perf_counter() - middle
+    n = len(designs)
+    print(f"static outputs (with the shapes they read): {static / n * 1e3:.3f} ms per design")
+    print(f"package checks on top of them:              {package / n * 1e3:.3f} ms per design "
+          f"({n} designs, warm)")
+    shapes = ("side_view",)
+    start = time.perf_counter()
+    for config, motor, kwh in designs:
+        m.set(configuration=config, motor=motor, battery_capacity=float(kwh))
+        for s in shapes:
+            m.value(s)
+    print(f"the shapes alone (side_view and its ancestors): {(time.perf_counter() - start) / n * 1e3:.3f} ms per design")
+
+
+if __name__ == "__main__":
+    main()
