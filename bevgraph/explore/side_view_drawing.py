@@ -132,7 +132,7 @@ def draw(model: Model, out: str | Path, fmt: str | None = None, geometry: Model 
                             gid="shape:body outline"))
     length = body.points["tail bottom"][0] * 1e3
     ax.axhline(0.0, color="black", lw=1.2, zorder=1).set_gid("ground line")
-    rail = view.rail_band
+    rail = shapes_model.value("rail_band")
     shape(rail.geometry, rail.name, "rail", alpha=0.25, zorder=1.5, label=False)
     x0, z0, x1, z1 = rail.geometry.bounds
     ax.text(x1 * 1e3 - 20, (z0 + z1) / 2 * 1e3, f"frame rail band {round((z1 - z0) * 1e3)} mm", ha="right",

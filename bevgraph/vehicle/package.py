@@ -63,14 +63,15 @@ INPUTS = [
     _mm("battery_width", 1250.0, "battery pack width across the car", lo=1.0),
     _mm("front_battery_x", 550.0, "front pack centre from the front bumper", lo=0.0),
     _mm("front_battery_thickness", 300.0, "front pack height in side view (its length follows from the volume)", lo=1.0),
-    _mm("front_battery_rail_gap", 10.0, "front pack bottom above the top of the frame-rail band (negative: into the band)", lo=-2000.0),
+    _mm("front_battery_bottom", 330.0, "front pack bottom above the ground (clear of a rail band up to 190 mm)"),
     _mm("rear_battery_x", 3690.0, "rear pack centre from the front bumper", lo=0.0),
     _mm("rear_battery_thickness", 300.0, "rear pack height in side view", lo=1.0),
-    _mm("rear_battery_rail_gap", 10.0, "rear pack bottom above the top of the frame-rail band (negative: into the band)", lo=-2000.0),
+    _mm("rear_battery_bottom", 330.0, "rear pack bottom above the ground"),
     # -- drive units and cargo
     _mm("gearbox_flange_distance", 250.0, "gearbox input to output flange, centre to centre", lo=0.0),
     _mm("differential_box", 240.0, "differential box side (length = height)", lo=0.0),
     _mm("cargo_width", 1000.0, "usable width of the cargo bays (between the wheel houses)", lo=1.0),
+    _mm("cargo_floor_height", 250.0, "cargo bay floors above the ground (between the rails: only batteries must clear them)"),
     # -- requirement limits
     _mm("min_battery_clearance", 100.0, "smallest allowed battery-to-occupant distance", hi=2000.0),
     _mm("max_battery_width", 1250.0, "largest allowed battery pack width", lo=1.0),
@@ -174,28 +175,28 @@ def drive_units(front_axle_motors, rear_axle_motors, front_motor_position, rear_
         inverter = sv.rectangle(f"{end} {_count(motors, 'inverter')}", "inverter", axle_x, top,
                                 inverter_box_length, inverter_box_height, unit)
         shapes += [motor, inverter, gearbox, diff]
-    return tuple(shapes)
+    return sv.Shapes(shapes)
 
 
 @node(None, profile="corrected",
-      inputs={"battery_volume": "m**3", "battery_width": "m", "ground_clearance": "m", "rail_height": "m",
-              "front_battery_x": "m", "front_battery_thickness": "m", "front_battery_rail_gap": "m",
-              "rear_battery_x": "m", "rear_battery_thickness": "m", "rear_battery_rail_gap": "m"},
-      eq="per pack: side area = share · V_bat / w_bat, length = area / thickness, bottom = H156 + rail h + gap")
-def battery_packs(battery_volume, battery_width, battery_front_share, ground_clearance, rail_height,
-                  front_battery_x, front_battery_thickness, front_battery_rail_gap,
-                  rear_battery_x, rear_battery_thickness, rear_battery_rail_gap):
-    """The battery packs' side-view boxes (a pack with no share of the battery is left out)."""
-    rail_top = ground_clearance + rail_height
+      inputs={"battery_volume": "m**3", "battery_width": "m", "front_battery_x": "m", "front_battery_thickness": "m",
+              "front_battery_bottom": "m", "rear_battery_x": "m", "rear_battery_thickness": "m",
+              "rear_battery_bottom": "m"},
+      eq="per pack: side area = share · V_bat / w_bat, length = area / thickness, centred at x, standing on its bottom")
+def battery_packs(battery_volume, battery_width, battery_front_share, front_battery_x, front_battery_thickness,
+                  front_battery_bottom, rear_battery_x, rear_battery_thickness, rear_battery_bottom):
+    """The battery packs' side-view boxes (a pack with no share of the battery is left out).
+    Their heights are set above the ground, not on the rails, so the frame-rail section moves
+    none of the package but the rail band (the rail sizing screens sections one by one)."""
     area = battery_volume / battery_width
     packs = []
-    for end, share, x, thickness, gap in (("front", battery_front_share, front_battery_x, front_battery_thickness,
-                                           front_battery_rail_gap),
-                                          ("rear", 1.0 - battery_front_share, rear_battery_x, rear_battery_thickness,
-                                           rear_battery_rail_gap)):
+    for end, share, x, thickness, bottom in (("front", battery_front_share, front_battery_x, front_battery_thickness,
+                                              front_battery_bottom),
+                                             ("rear", 1.0 - battery_front_share, rear_battery_x, rear_battery_thickness,
+                                              rear_battery_bottom)):
         if share > 0:
-            packs.append(sv.rectangle(f"{end} battery", "battery", x, rail_top + gap, share * area / thickness, thickness))
-    return tuple(packs)
+            packs.append(sv.rectangle(f"{end} battery", "battery", x, bottom, share * area / thickness, thickness))
+    return sv.Shapes(packs)
 
 
 @node(None, profile="corrected", inputs={"ground_clearance": "m", "rail_height": "m", "vehicle_length": "m"},
@@ -205,19 +206,19 @@ def rail_band(ground_clearance, rail_height, vehicle_length):
     return sv.Shape("frame rail band", "rail", box(0.0, ground_clearance, vehicle_length, ground_clearance + rail_height))
 
 
-@node(None, profile="corrected", inputs={"ground_clearance": "m", "rail_height": "m", "cowl_x": "m"},
-      eq="body above the rails: ahead of the cowl (front), behind the rear H-point under the deck (rear), "
+@node(None, profile="corrected", inputs={"cargo_floor_height": "m", "cowl_x": "m"},
+      eq="body above the bay floor: ahead of the cowl (front), behind the rear H-point under the deck (rear), "
          "less the occupants")
-def cargo_regions(body_outline, occupant_rows, ground_clearance, rail_height, cowl_x):
-    """Where the cargo bays can be: inside the body above the frame rails, ahead of the cowl
+def cargo_regions(body_outline, occupant_rows, cargo_floor_height, cowl_x):
+    """Where the cargo bays can be: inside the body above the bay floor, ahead of the cowl
     (front) and behind the rear occupants under the rear deck (rear), clear of the occupants."""
-    rail_top = ground_clearance + rail_height
+    floor = cargo_floor_height
     length = body_outline.points["tail bottom"][0]
     deck = body_outline.points["rear deck"][1]
     occupants = shapely.union_all(shapely.buffer([p.geometry for m in occupant_rows for p in m.parts],
                                                  BAY_OCCUPANT_GAP, quad_segs=2))
-    regions = (("front cargo bay", box(0.0, rail_top, cowl_x, body_outline.roof_height)),
-               ("rear cargo bay", box(occupant_rows[1].h_point[0], rail_top, length, deck)))
+    regions = (("front cargo bay", box(0.0, floor, cowl_x, body_outline.roof_height)),
+               ("rear cargo bay", box(occupant_rows[1].h_point[0], floor, length, deck)))
     return tuple((name, region.intersection(body_outline.outline).difference(occupants)) for name, region in regions)
 
 
@@ -235,7 +236,7 @@ def cargo_bays(cargo_regions, drive_units, battery_packs):
         parts = [p for p in getattr(free, "geoms", [free])  # hydraulic diameter 4 A / P: thickness of a sliver
                  if p.area > 0 and 4 * p.area / p.length >= BAY_MIN_DEPTH]
         bays.append(sv.Shape(name, "cargo", shapely.MultiPolygon(parts) if len(parts) != 1 else parts[0]))
-    return tuple(bays)
+    return sv.Shapes(bays)
 
 
 @node(None, profile="corrected", inputs={"tyre_diameter": "m", "front_axle_position": "m", "rear_axle_position": "m"},
@@ -248,9 +249,10 @@ def wheels(tyre_diameter, front_axle_position, rear_axle_position):
 
 
 @node(None, profile="corrected", inputs={"ground_clearance": "m"}, eq="every shape of the package")
-def side_view(body_outline, rail_band, wheels, seated_occupants, drive_units, battery_packs, cargo_bays, ground_clearance):
-    """The whole side-view package of the design (what the checks, the CG and the drawing read)."""
-    return sv.SideView(body_outline, rail_band, wheels, seated_occupants, (*drive_units, *battery_packs), cargo_bays,
+def side_view(body_outline, wheels, seated_occupants, drive_units, battery_packs, cargo_bays, ground_clearance):
+    """The side-view package of the design (what the checks, the CG and the drawing read);
+    the frame-rail band is its own node, the one shape the rail section moves."""
+    return sv.SideView(body_outline, wheels, seated_occupants, (*drive_units, *battery_packs), tuple(cargo_bays),
                        ground_clearance)
 
 
@@ -291,9 +293,9 @@ def battery_clearance_margin(battery_clearance):
 
 
 @node(None, profile="corrected", eq="min signed distance(battery box, rail band)")
-def battery_rail_overlap(side_view):
+def battery_rail_overlap(battery_packs, rail_band):
     """The battery pack closest to (or deepest in) the frame-rail band."""
-    pairs = [(b, side_view.rail_band) for b in side_view.of_kind("battery")]
+    pairs = [(b, rail_band) for b in battery_packs]
     return _binding([sv.tightest(pairs)], 0.0, "must not overlap")
 
 
@@ -410,11 +412,12 @@ def cargo_margin_from_bays(cargo_capacity, cargo_mass, required_cargo_mass):
 # ---------------------------------------------------------------- ground clearance and ramps
 
 @node(None, profile="corrected", inputs={"front_axle_position": "m", "rear_axle_position": "m"},
-      eq="vertices of the body, rail band and components, and each one's lowest point at mid-wheelbase")
+      eq="vertices of the body and the components, and each one's lowest point at mid-wheelbase")
 def underbody_points(side_view, front_axle_position, rear_axle_position):
     """The points a ramp or the ground can touch: (names, x [m], z [m]). The occupants sit
-    inside the body outline (packaging_ok), so a ramp that clears the body clears them."""
-    shapes = [side_view.rail_band, *side_view.components]
+    inside the body outline (packaging_ok), so a ramp that clears the body clears them; the
+    frame-rail band's bottom is the body's bottom line (H156)."""
+    shapes = side_view.components
     return sv.outline_points([("body outline", side_view.body.outline), *((s.name, s.geometry) for s in shapes)],
                              (front_axle_position + rear_axle_position) / 2)
 

@@ -42,15 +42,17 @@ def ramp_angle(run: float, clearance: float, tyre_radius: float) -> float:
     return math.degrees(math.asin(tyre_radius / d) - math.atan2(tyre_radius - clearance, run))
 
 
-class Shape(NamedTuple):
+class Shape:
     """One named side-view shape. ``kind`` groups the checks (battery, motor, occupant ...);
     ``unit`` names the drive unit whose members sit side by side across the car and may
-    overlap each other in side view (two motors on one gearbox cannot be otherwise)."""
+    overlap each other in side view (two motors on one gearbox cannot be otherwise).
 
-    name: str
-    kind: str
-    geometry: Polygon
-    unit: str = ""
+    A plain object, not a tuple: the rail sizing maps section-dependent nodes over arrays."""
+
+    __slots__ = ("name", "kind", "geometry", "unit")
+
+    def __init__(self, name: str, kind: str, geometry: Polygon, unit: str = ""):
+        self.name, self.kind, self.geometry, self.unit = name, kind, geometry, unit
 
     @property
     def centroid(self) -> tuple[float, float]:
@@ -64,6 +66,22 @@ class Shape(NamedTuple):
     def __repr__(self) -> str:
         x0, z0, x1, z1 = self.geometry.bounds
         return f"Shape({self.name}: x {x0:.3f}..{x1:.3f}, z {z0:.3f}..{z1:.3f} m)"
+
+
+class Shapes:
+    """Several shapes as one node value: iterable, but not a sequence, so that numpy (the rail
+    sizing maps nodes over arrays of sections) treats it as one object."""
+
+    __slots__ = ("items",)
+
+    def __init__(self, items):
+        self.items = tuple(items)
+
+    def __iter__(self):
+        return iter(self.items)
+
+    def __repr__(self) -> str:
+        return "; ".join(repr(s)[6:-1] for s in self.items) or "none"
 
 
 def rectangle(name: str, kind: str, x: float, z_bottom: float, length: float, height: float, unit: str = "") -> Shape:
@@ -213,14 +231,14 @@ def headliner_distance(body_: Body, h_point: tuple[float, float], label: str) ->
 
 # ---------------------------------------------------------------- checks on shapes
 
-class Binding(NamedTuple):
+class Binding:
     """What binds a margin: the two shapes (or shape and limit), the margin's value in its
     unit and what was measured. ``bevgraph explain`` prints it as the margin's child."""
 
-    shapes: str
-    value: float
-    unit: str
-    detail: str = ""
+    __slots__ = ("shapes", "value", "unit", "detail")
+
+    def __init__(self, shapes: str, value: float, unit: str, detail: str = ""):
+        self.shapes, self.value, self.unit, self.detail = shapes, value, unit, detail
 
     def __repr__(self) -> str:
         return f"{self.shapes}: {self.detail}" if self.detail else f"{self.shapes}: {self.value:.6g} {self.unit}"
@@ -331,16 +349,16 @@ def breakover(points, front_x: float, rear_x: float, tyre_radius: float) -> Ramp
     return Ramp(float(angles[k]), labels[between[k]], (float(x[between[k]]), float(z[between[k]])))
 
 
-class SideView(NamedTuple):
-    """The whole package of one design: body, rail band, wheels, occupants, components, bays."""
+class SideView:
+    """The package of one design: body, wheels, occupants, components, cargo bays (a plain
+    object, not a tuple, like ``Shapes``)."""
 
-    body: Body
-    rail_band: Shape
-    wheels: tuple[Shape, ...]
-    occupants: tuple[Manikin, ...]
-    components: tuple[Shape, ...]   # motors, inverters, gearboxes, differentials, batteries
-    bays: tuple[Shape, ...]
-    ground_clearance: float
+    __slots__ = ("body", "wheels", "occupants", "components", "bays", "ground_clearance")
+
+    def __init__(self, body: Body, wheels: tuple[Shape, ...], occupants: tuple[Manikin, ...],
+                 components: tuple[Shape, ...], bays: tuple[Shape, ...], ground_clearance: float):
+        self.body, self.wheels, self.occupants = body, wheels, occupants
+        self.components, self.bays, self.ground_clearance = components, bays, ground_clearance
 
     def of_kind(self, *kinds: str) -> list[Shape]:
         return [s for s in self.components if s.kind in kinds]

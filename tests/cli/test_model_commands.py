@@ -31,7 +31,11 @@ def test_eval_default_is_corrected_final_design_and_says_it_fails(cli):
     code, out, err = cli("eval")
     assert code == 0, err
     assert out.startswith("aue881_final [corrected]")
-    assert "FAILS 2 of 15 requirement checks: rail_stress_ok, cg_ok" in out
+    assert "FAILS 1 of 21 requirement checks: cg_ok" in out
+    for check in ("battery_clearance_ok", "battery_rail_ok", "battery_width_ok", "packaging_ok", "vision_ok",
+                  "head_room_ok", "cargo_ok"):  # the package's checks, each with its margin
+        assert f"{check}  " in out and out.split(check, 1)[1].split("\n", 1)[0].split()[1] == "margin"
+    assert "not checked" not in out  # every requirement of the problem is checked
 
 
 def test_set_with_units_and_aliases(cli):

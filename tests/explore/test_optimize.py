@@ -11,38 +11,40 @@ from bevgraph.explore.recorder import read_results
 from bevgraph.explore.sweep import run_sweep
 
 SWEEP = "models/aue881_sweep.toml"
-BOX = dict(configurations=["AWD2"], motors=["C"], battery="30..50kWh", drive_ratio="3..5",
+BOX = dict(configurations=["FWD2"], motors=["C"], battery="30..50kWh", drive_ratio="3..5",
            width="40..150mm", aspect="1..5", thickness="1..15mm")
+# a driven front axle leaves no room for a front battery pack (docs/package.md): all of it in the rear
+REAR_PACK = {"battery_front_share": "0"}
 
 
 @pytest.fixture(scope="module")
 def result(tmp_path_factory):
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("BEVGRAPH_CACHE_DIR", str(tmp_path_factory.mktemp("opt") / "cache"))
-        m = bevgraph.load(SWEEP, "corrected", cache=False)
+        m = bevgraph.load(SWEEP, "corrected", cache=False, set=REAR_PACK)
         space = opt.make_space(m, **BOX)
-        job = evaluation.Job.create(SWEEP, "corrected", {}, str(tmp_path_factory.getbasetemp() / "opt-cache"))
+        job = evaluation.Job.create(SWEEP, "corrected", REAR_PACK, str(tmp_path_factory.getbasetemp() / "opt-cache"))
         return m, opt.optimize(m, job, space, seed=3, screen=4, maxfev=12, workers=2)
 
 
 def test_best_design_passes_every_check_through_the_graph(result):
     m, res = result
     best = res.best
-    assert best is res.per_configuration["AWD2"] and best["feasible"]
+    assert best is res.per_configuration["FWD2"] and best["feasible"]
     design = {k: best[k] for k in opt.DESIGN_VARIABLES}
-    fresh = bevgraph.load(SWEEP, "corrected", cache=False, set=design)
+    fresh = bevgraph.load(SWEEP, "corrected", cache=False, set={**REAR_PACK, **design})
     checks = fresh.checks()
     assert len(checks) >= 10 and all(fresh.value(c) for c in checks)
     assert fresh.value("profit") == best["profit"]
     assert 30 <= best["battery_capacity"] <= 50 and 3 <= best["drive_ratio"] <= 5
     assert res.screened == 4 and 0 < res.refined <= 12
-    assert res.refinements == [("AWD2", "C")]
+    assert res.refinements == [("FWD2", "C")]
 
 
 def test_best_design_beats_every_feasible_design_of_the_sweep_grid(result, tmp_path):
     m, res = result
-    axes = build_axes(m, ["configuration=AWD2", "motor=C", "battery_capacity=30..50:10kWh", "drive_ratio=3..5:1"])
-    job = evaluation.Job.create(SWEEP, "corrected", {}, None)
+    axes = build_axes(m, ["configuration=FWD2", "motor=C", "battery_capacity=30..50:10kWh", "drive_ratio=3..5:1"])
+    job = evaluation.Job.create(SWEEP, "corrected", REAR_PACK, None)
     run_sweep(m, job, axes, tmp_path / "box.csv", workers=1)
     table = read_results(tmp_path / "box.csv")
     feasible = table[table["feasible"]]
@@ -55,11 +57,13 @@ def test_legacy_final_design_is_compared(result):
     leg = res.legacy
     assert (leg["configuration"], leg["motor"], leg["battery_capacity"], leg["drive_ratio"]) == ("RWD2", "A", 40.0, 2.0)
     assert (leg["rail_width"], leg["rail_height"], leg["rail_thickness"]) == (80.0, 160.0, 1.0)
-    assert not leg["feasible"] and leg["failed_check"] == "cg_ok" and leg["profit"] > 1e9  # computed in full
+    # with the whole battery in the rear pack its rear cargo bay is too small (and its CG too far back)
+    assert not leg["feasible"] and leg["failed_check"] == "cargo_ok" and leg["profit"] > 1e9  # computed in full
 
 
 def test_optimize_command_is_deterministic(capsys):
-    args = ["optimize", "--model", SWEEP, "--profile", "corrected", "--configuration", "FWD1", "--motor", "C",
+    args = ["optimize", "--model", SWEEP, "--profile", "corrected", "--configuration", "FWD2", "--motor", "C",
+            "--set", "battery_front_share=0",
             "--battery", "30..40kWh", "--drive-ratio", "4..6", "--screen", "2", "--maxfev", "6", "--seed", "5"]
     outputs = []
     for _ in range(2):
@@ -70,7 +74,7 @@ def test_optimize_command_is_deterministic(capsys):
         outputs.append(capsys.readouterr().out)
     first, second = ([line for line in out.splitlines() if not line.startswith("optimize ")] for out in outputs)
     assert first == second
-    assert any(line.startswith("best overall: FWD1, motor C") for line in first)
+    assert any(line.startswith("best overall: FWD2, motor C") for line in first)
     assert any(line.startswith("legacy final design (RWD2, motor A, 40 kWh, drive ratio 2") for line in first)
 
 

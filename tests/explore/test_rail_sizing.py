@@ -36,7 +36,8 @@ def test_the_legacy_search_space_has_3105_sections(searched):
     t = r.table
     assert len(t) == 3105 and r.stress_ok == int(t["rail_stress_ok"].sum())
     assert r.both_ok == int((t["rail_stress_ok"] & t["rail_deflection_ok"]).sum()) < r.stress_ok < 3105
-    expected = {"legacy": (2954, 2809), "corrected": (2945, 2908)}[m.profile]
+    # corrected: the loads at the side-view package's shapes (docs/model.md)
+    expected = {"legacy": (2954, 2809), "corrected": (2964, 2930)}[m.profile]
     assert (r.stress_ok, r.both_ok) == expected
     ok = (t["rail_stress_ok"] & t["rail_deflection_ok"]).to_numpy()
     assert ok[:r.both_ok].all() and not ok[r.both_ok:].any()  # passing sections first ...
@@ -68,8 +69,9 @@ def test_the_final_designs_section_reproduces_the_published_stress(searched):
         assert row["rail_stress"] == pytest.approx(207.7919, abs=5e-5)
         assert row["rail_deflection"] == pytest.approx(0.0145755, abs=5e-8)
         assert row["rail_stress_ok"] and row["rail_deflection_ok"]
-    else:  # corrected.md: the final design's rail is overstressed
-        assert row["rail_stress"] == pytest.approx(215.67, abs=0.01) and not row["rail_stress_ok"]
+    else:  # the side-view package moves the front battery forward out of the rail band: the rail passes
+        assert row["rail_stress"] == pytest.approx(m.value("rail_stress"), rel=1e-12) and row["rail_stress_ok"]
+        assert 185 < row["rail_stress"] < 205
 
 
 def test_vectorised_elastic_curve_matches_the_solver():
@@ -112,19 +114,27 @@ def test_continuous_minimum_is_lighter_and_passes_through_the_graph(profile):
 
 
 def test_lightest_section_for_a_design_meets_the_section_checks():
-    m = bevgraph.load(SWEEP, "corrected", cache=False)  # RWD2, A, 40 kWh
+    # RWD1, C with the whole battery in the front pack: a design whose CG can be in the band
+    design = {"configuration": "RWD1", "motor": "C", "battery_front_share": "1"}
+    m = bevgraph.load(SWEEP, "corrected", cache=False, set=design)
     checks, margins = rs.section_checks(m, fixed=["drive_ratio"])
-    assert {"rail_stress_ok", "rail_deflection_ok", "cg_ok"} <= set(checks) and "slope_ok" not in checks
-    assert "cg_margin" in margins
+    assert {"rail_stress_ok", "rail_deflection_ok", "cg_ok", "battery_rail_ok"} <= set(checks)
+    assert "slope_ok" not in checks and "cg_margin" in margins
     space = rs.space_from_options("40..150:10mm", "1..5:1", "1..15:2mm")
     choice = rs.lightest_section(m, space, fixed=["drive_ratio"])
-    values = direct("corrected", choice.section, [*checks, "frame_mass"], path=SWEEP)
+    w, h, t = choice.section
+
+    def through_graph(section, names):
+        section = dict(zip(rs.SECTION, (f"{v!r} mm" for v in section)))
+        fresh = bevgraph.load(SWEEP, "corrected", cache=False, set={**design, **section})
+        return {n: fresh.value(n) for n in names}
+
+    values = through_graph(choice.section, checks)
     assert all(values[c] for c in checks)
-    # the sweep file's own rail passes stress but not the CG band: only a much heavier frame
-    # (its mass at mid-length) pulls the CG of this rear-heavy car forward enough
-    assert values["frame_mass"] > 500
-    own = direct("corrected", (90.0, 180.0, 1.0), checks, path=SWEEP)
-    assert own["rail_stress_ok"] and not own["cg_ok"]
+    # the batteries stand 330 mm above the ground and the rail band starts at H156 = 140 mm:
+    # the battery_rail check caps the rail height at 190 mm, below the best thin tube's h = 3 w
+    assert h <= 190.0 + 1e-9 and h < 3 * w
+    assert through_graph((w, 200.0, t), ["battery_rail_ok"])["battery_rail_ok"] is False
 
 
 def test_size_rail_command(capsys):

@@ -156,19 +156,21 @@ def test_unreachable_scheduler_is_one_line(cli, tmp_path, monkeypatch):
 
 def test_errors_are_kept_and_infeasible_designs_skip_their_simulations(tmp_path, cli):
     out = tmp_path / "corrected.csv"
-    code, stdout, err = cli("sweep", "--model", SWEEP, "--profile", "corrected", "--grid", "configuration=RWD2,AWD2",
+    # the whole battery in the rear pack: a driven front axle leaves no room for a front pack (docs/package.md)
+    code, stdout, err = cli("sweep", "--model", SWEEP, "--profile", "corrected", "--grid", "configuration=RWD2,FWD2",
                             "--grid", "motor=C", "--grid", "battery_capacity=30kWh", "--grid", "drive_ratio=4",
-                            "--grid", "rail_thickness=1,50mm", "--skip-infeasible", "--out", out, "--workers", 1)
+                            "--grid", "rail_thickness=1,50mm", "--set", "battery_front_share=0", "--skip-infeasible",
+                            "--out", out, "--workers", 1)
     assert code == 0, err
     t = read_results(out).set_index(["configuration", "rail_thickness"])
-    bad = t.loc[("AWD2", 50.0)]  # 2t > w: the rail area raises, the row says so
+    bad = t.loc[("FWD2", 50.0)]  # 2t > w: the rail area raises, the row says so
     assert "leaves no hollow" in bad["error"] and not bad["feasible"] and math.isnan(bad["rail_stress"])
-    assert bad["approach_angle_margin"] == t.loc[("AWD2", 1.0), "approach_angle_margin"] > 0  # what needs no rail is there
+    assert bad["approach_angle_margin"] == t.loc[("FWD2", 1.0), "approach_angle_margin"] > 0  # what needs no rail is there
     rwd = t.loc[("RWD2", 1.0)]  # fails the CG check: cheap outputs kept, simulations skipped
     assert rwd["failed_check"] == "cg_ok" and rwd["skipped"] and not rwd["feasible"]
     assert rwd["mass"] > 1000 and math.isnan(rwd["profit"]) and math.isnan(rwd["range"])
-    good = t.loc[("AWD2", 1.0)]
-    assert good["feasible"] and good["error"] == "" and good["profit"] > 1e9 and not good["skipped"]
+    good = t.loc[("FWD2", 1.0)]
+    assert good["feasible"] and good["error"] == "" and good["profit"] > 5e8 and not good["skipped"]  # computed in full
     code, _, err = cli("sweep", "--model", SWEEP, *GRID, "--skip-infeasible", "--out", tmp_path / "l.csv")
     assert code == 2 and "legacy" in err and err.count("\n") == 1
 

@@ -136,13 +136,17 @@ def test_faithful_beam_reproduces_the_published_interval_table():
         assert round(row.moment_coef[0], 3) == pytest.approx(c0, abs=1e-9)
 
 
-def test_corrected_final_design_fails_stress_and_cg_and_says_so():
+def test_corrected_final_design_fails_cg_and_says_so():
     m = bevgraph.load(cache=False)  # the default: final design, corrected
     assert m.profile == "corrected"
-    assert m.value("rail_stress") == pytest.approx(215.67, abs=0.01)  # ≈ 216 MPa (corrected.md)
-    assert m.value("rail_stress_ok") is False and m.value("rail_stress_margin") < 0
+    # corrected.md's ≈ 216 MPa is with the legacy positions; the side-view package moves the
+    # front battery out of the rail band to ahead of the driver's feet, near the front axle,
+    # which unloads the rail (docs/model.md, "The side-view package: what moved")
+    assert m.value("rail_stress_ok") is True and 185 < m.value("rail_stress") < 205
     assert 0.57 <= m.value("cg_ratio") <= 0.62 and m.value("cg_ok") is False
     assert m.value("rail_deflection_ok") is True
+    legacy_place = bevgraph.load(cache=False, set={"front_battery_x": "807 mm", "front_battery_bottom": "15 mm"})
+    assert legacy_place.value("battery_rail_ok") is False and legacy_place.value("battery_clearance_ok") is False
 
 
 def test_corrected_cg_is_the_whole_vehicle_centroid():
@@ -177,7 +181,7 @@ def test_corrected_kus_in_deg_per_g():
 
 
 def test_ramp_angles_by_tyre_tangent():
-    from bevgraph.vehicle.layout_checks import ramp_angle
+    from bevgraph.vehicle.side_view import ramp_angle
     assert ramp_angle(0.622, 0.0, 0.33) == pytest.approx(0.0, abs=1e-12)  # body at ground level
     assert ramp_angle(5.0, 0.14, 1e-9) == pytest.approx(math.degrees(math.atan(0.14 / 5.0)), rel=1e-6)  # point wheel
     # the ramp through (−L, h) tangent to the tyre: distance from the wheel centre equals r
