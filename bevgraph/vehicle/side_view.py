@@ -197,16 +197,16 @@ def body(length: float, height: float, ground_clearance: float, hood_front_heigh
          roof_thickness: float) -> Body:
     """The side-view outline: bumper face, hood to the cowl, windshield to its header, flat
     roof to the rear header, backlight to the rear deck, deck to the tail, underbody at H156."""
-    checks = [("cowl x", cowl[0], 0.0, header_x, "the front bumper and the windshield header"),
-              ("windshield header x", header_x, cowl[0], rear_header_x, "the cowl and the rear header"),
-              ("rear header x", rear_header_x, header_x, rear_deck[0], "the windshield header and the rear deck"),
-              ("rear deck x", rear_deck[0], rear_header_x, length, "the rear header and the tail (L108)"),
-              ("hood front height", hood_front_height, ground_clearance, height, "the ground clearance and the roof"),
-              ("cowl height", cowl[1], ground_clearance, height, "the ground clearance and the roof"),
-              ("rear deck height", rear_deck[1], ground_clearance, height, "the ground clearance and the roof")]
+    checks = [("cowl_x", cowl[0], 0.0, header_x, "the front bumper and the windshield header"),
+              ("windshield_header_x", header_x, cowl[0], rear_header_x, "the cowl and the rear header"),
+              ("rear_header_x", rear_header_x, header_x, rear_deck[0], "the windshield header and the rear deck"),
+              ("rear_deck_x", rear_deck[0], rear_header_x, length, "the rear header and the tail (L108)"),
+              ("hood_front_height", hood_front_height, ground_clearance, height, "the ground clearance and the roof"),
+              ("cowl_height", cowl[1], ground_clearance, height, "the ground clearance and the roof"),
+              ("rear_deck_height", rear_deck[1], ground_clearance, height, "the ground clearance and the roof")]
     for name, value, lo, hi, between in checks:
         if not lo < value <= hi if name.endswith("height") else not lo < value < hi:
-            raise InputError(f"body outline: {name} {value * 1e3:.0f} mm must lie between {between} "
+            raise InputError(f"{name} {value * 1e3:.0f} mm must lie between {between} "
                              f"({lo * 1e3:.0f} .. {hi * 1e3:.0f} mm)")
     pts = dict(zip(BODY_POINTS, [(0.0, ground_clearance), (0.0, hood_front_height), cowl, (header_x, height),
                                  (rear_header_x, height), rear_deck, (length, rear_deck[1]),
