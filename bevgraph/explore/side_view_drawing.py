@@ -5,11 +5,13 @@ computed, nothing of its own: the body, ground line, frame-rail band, wheels, oc
 components, battery packs, cargo bays, the CG with its ratio, the driver's vision rays,
 the approach, departure and breakover ramps and the ground clearance. Each failing check
 is listed in a legend and the shapes that bind it are drawn in red. In the SVG every shape
-is a group whose id names it (``shape:front battery``), so a reader or a test can find it.
+is a group whose id names it (``shape-front-battery``) and the text stays text, so a reader,
+a script or a test can find both.
 """
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -74,6 +76,11 @@ def failures(model: Model, all_checks: bool = False) -> tuple[list[Failure], int
     return out, len(checks)
 
 
+def shape_id(name: str) -> str:
+    """The SVG id of a shape's group: ``front occupants (foot)`` -> ``shape-front-occupants-foot``."""
+    return "shape-" + re.sub(r"[^a-z0-9]+", "-", name.lower()).strip("-")
+
+
 def _metres(model: Model, name: str) -> float:
     """A length node's value in m, whatever its own unit."""
     return float(model[name].to("m").magnitude)
@@ -117,10 +124,10 @@ def draw(model: Model, out: str | Path, fmt: str | None = None, geometry: Model 
     def shape(geom, name, kind, fill=True, alpha=0.55, hatch=None, zorder=2, label=True):
         bad = name in red or any(n.startswith(name + " (") for n in red)
         colour = RED if bad else COLOURS.get(kind, "0.4")
-        for ring in _polygons(geom):
+        for k, ring in enumerate(_polygons(geom)):  # a bay may come in parts: ids stay unique
             patch = MplPolygon(ring, closed=True, fc=colour if fill else "none", ec=RED if bad else colour,
                                alpha=alpha if fill else 1.0, lw=2.2 if bad else 1.0, hatch=hatch, zorder=zorder)
-            patch.set_gid(f"shape:{name}")
+            patch.set_gid(shape_id(name) + (f"-{k + 1}" if k else ""))
             ax.add_patch(patch)
         if label and not geom.is_empty:
             x, z = _label_point(geom, kind)
@@ -129,9 +136,9 @@ def draw(model: Model, out: str | Path, fmt: str | None = None, geometry: Model 
 
     body = view.body
     ax.add_patch(MplPolygon(_polygons(body.outline)[0], closed=True, fc="#f4f6f8", ec="black", lw=1.6, zorder=1,
-                            gid="shape:body outline"))
+                            gid=shape_id("body outline")))
     length = body.points["tail bottom"][0] * 1e3
-    ax.axhline(0.0, color="black", lw=1.2, zorder=1).set_gid("ground line")
+    ax.axhline(0.0, color="black", lw=1.2, zorder=1).set_gid("ground-line")
     rail = shapes_model.value("rail_band")
     shape(rail.geometry, rail.name, "rail", alpha=0.25, zorder=1.5, label=False)
     x0, z0, x1, z1 = rail.geometry.bounds
@@ -188,9 +195,10 @@ def draw(model: Model, out: str | Path, fmt: str | None = None, geometry: Model 
         colour = "#2ca02c"
     if not all_checks:
         lines.append("(simulation checks - range, skidpad, slope, torque - are not drawn; see bevgraph eval)")
-    fig.text(0.40, 0.21, "\n".join(lines), fontsize=8, va="top", color=colour, family="monospace", gid="failing checks")
+    fig.text(0.40, 0.21, "\n".join(lines), fontsize=8, va="top", color=colour, family="monospace", gid="checks")
     try:
-        fig.savefig(out, format=fmt, dpi=130)
+        with matplotlib.rc_context({"svg.fonttype": "none"}):  # labels stay text in the SVG
+            fig.savefig(out, format=fmt, dpi=130)
     except (OSError, ValueError) as exc:
         raise InputError(f"cannot write {out}: {exc}") from None
     return out
@@ -228,8 +236,8 @@ def _vision(ax, model: Model, red: set[str]) -> None:
     colour = RED if bad else "#1f77b4"
     up, down = model.value("min_vision_up"), model.value("min_vision_down")
     reach = ex - _metres(model, "cowl_x") * 1e3 + 350  # past the windshield and the hood's cowl
-    _ray(ax, (ex, ez), up, reach, color=colour, ls="--", lw=1, zorder=6).set_gid("vision ray up")
-    _ray(ax, (ex, ez), -down, reach, color=colour, ls="--", lw=1, zorder=6).set_gid("vision ray down")
+    _ray(ax, (ex, ez), up, reach, color=colour, ls="--", lw=1, zorder=6).set_gid("vision-ray-up")
+    _ray(ax, (ex, ez), -down, reach, color=colour, ls="--", lw=1, zorder=6).set_gid("vision-ray-down")
     ax.plot([ex], [ez], "o", color=colour, ms=4, zorder=7)
     ax.text(ex - 60, ez - 20, f"driver's eye\n{up:g}° up, {down:g}° down", fontsize=6.5, color=colour, ha="right",
             va="top", zorder=7)
@@ -249,15 +257,15 @@ def _ramps(ax, model: Model, red: set[str]) -> None:
     for node, toward, label in (("approach_ramp", +1, "approach"), ("departure_ramp", -1, "departure")):
         ramp = model.value(node)
         colour = RED if ramp.shape in red else "0.35"
-        _ramp_line(ax, ramp.point, ramp.angle, toward, f"{label} ramp", colour)
+        _ramp_line(ax, ramp.point, ramp.angle, toward, f"{label}-ramp", colour)
         ax.text(ramp.point[0] * 1e3 + toward * 40, ramp.point[1] * 1e3 - 95, f"{label}\n{ramp.angle:.1f}°",
                 fontsize=6.5, ha="left" if toward > 0 else "right", color=colour, zorder=7)
     crest = model.value("breakover_ramp")
     colour = RED if crest.shape in red else "0.35"
     px, pz = crest.point
-    for axle, toward in ((fa, -1), (ra, +1)):
+    for axle, toward, end in ((fa, -1, "front"), (ra, +1, "rear")):
         angle = sv.ramp_angle(abs(px - axle), pz, r)
-        _ramp_line(ax, crest.point, angle, toward, "breakover ramp", colour)
+        _ramp_line(ax, crest.point, angle, toward, f"breakover-ramp-{end}", colour)
     ax.text(px * 1e3, pz * 1e3 - 120, f"breakover {crest.angle:.1f}°", ha="center", fontsize=6.5, color=colour, zorder=7)
     low = model.value("lowest_point")
     _, xs, zs = model.value("underbody_points")
