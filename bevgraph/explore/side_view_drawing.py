@@ -172,7 +172,8 @@ def draw(model: Model, out: str | Path, fmt: str | None = None, geometry: Model 
                        for n in ("configuration", "motor", "battery_capacity"))
     title = f"{model.name} [{model.profile}]: {design} - side view, true to scale, mm"
     if geometry is not None:
-        title += f" (shapes: the {geometry.profile} package; the {model.profile} profile has none)"
+        title += (f"\n(shapes: the {geometry.profile} package; the {model.profile} profile has none and "
+                  f"checks none of them)")
     ax.set_title(title, fontsize=11)
 
     kinds = [("body outline", Patch(fc="#f4f6f8", ec="black")), ("occupants (AM95)", Patch(fc=COLOURS["occupant"], alpha=0.45)),

@@ -90,6 +90,7 @@ def test_legacy_draws_the_corrected_package_and_says_so(cli, tmp_path):
     root, ids = groups(out)
     assert "shape-front-battery" in ids
     assert "the corrected package; the legacy profile has none" in text_of(root)
+    assert "CG (2023, 393)" in text_of(root)  # the legacy CG: a = 1.400544 m behind the front axle, 0.392863 m high
 
 
 @pytest.mark.parametrize("args, message", [
