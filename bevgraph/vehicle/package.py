@@ -13,6 +13,7 @@ J1100 codes as aliases where one exists), x from the front bumper, z from the gr
 """
 from __future__ import annotations
 
+import inspect
 import math
 
 import numpy as np
@@ -137,6 +138,16 @@ def body_outline(vehicle_length, vehicle_height, ground_clearance, hood_front_he
                    windshield_header_x, rear_header_x, (rear_deck_x, rear_deck_height), roof_thickness)
 
 
+@node(None, profile="corrected", eq="occupant rows whose H-points lie inside the body outline")
+def seated_occupants(occupant_rows, body_outline):
+    """The occupant rows, checked to sit in the body (a seat outside it is an input error)."""
+    for m in occupant_rows:
+        if not body_outline.outline.contains(shapely.Point(m.h_point)):
+            raise InputError(f"{m.label}: the H-point ({m.h_point[0] * 1e3:.0f}, {m.h_point[1] * 1e3:.0f}) mm "
+                             f"is outside the body outline")
+    return occupant_rows
+
+
 def _count(n: float, what: str) -> str:
     return what if n == 1 else f"{what}s x{int(n)}"
 
@@ -258,14 +269,17 @@ def side_view(body_outline, wheels, seated_occupants, drive_units, battery_packs
 
 # ---------------------------------------------------------------- checks
 
-@node(None, profile="corrected", eq="occupant rows whose H-points lie inside the body outline")
-def seated_occupants(occupant_rows, body_outline):
-    """The occupant rows, checked to sit in the body (a seat outside it is an input error)."""
-    for m in occupant_rows:
-        if not body_outline.outline.contains(shapely.Point(m.h_point)):
-            raise InputError(f"{m.label}: the H-point ({m.h_point[0] * 1e3:.0f}, {m.h_point[1] * 1e3:.0f}) mm "
-                             f"is outside the body outline")
-    return occupant_rows
+def binding_margin(binding: str, unit: str, eq: str, requirement, doc: str):
+    """A margin node that is the value of its ``binding`` node (which names the shapes that set
+    it, so ``bevgraph explain`` shows them as the margin's child)."""
+
+    def margin(found):
+        return found.value
+
+    margin.__signature__ = inspect.Signature([inspect.Parameter(binding, inspect.Parameter.POSITIONAL_OR_KEYWORD)])
+    margin.__name__ = margin.__qualname__ = requirement.check.removesuffix("_ok") + "_margin"
+    margin.__doc__ = doc
+    return node(unit, profile="corrected", eq=eq, requirement=requirement)(margin)
 
 
 def _binding(pairs, offset: float, rule: str) -> sv.Binding:
@@ -285,11 +299,10 @@ def battery_clearance(side_view, min_battery_clearance):
     return _binding([sv.tightest(pairs)], min_battery_clearance, f"needs {min_battery_clearance * 1e3:g}")
 
 
-@node("mm", profile="corrected", eq="min_{battery, occupant} distance − 100 mm",
-      requirement=requires("battery_clearance_ok", ">= 0", "Batteries at least 100 mm from every occupant."))
-def battery_clearance_margin(battery_clearance):
-    """Battery-to-occupant distance beyond the 100 mm minimum (the binding pair is its child)."""
-    return battery_clearance.value
+battery_clearance_margin = binding_margin(
+    "battery_clearance", "mm", "min_{battery, occupant} distance − 100 mm",
+    requires("battery_clearance_ok", ">= 0", "Batteries at least 100 mm from every occupant."),
+    "Battery-to-occupant distance beyond the 100 mm minimum (the binding pair is its child).")
 
 
 @node(None, profile="corrected", eq="min signed distance(battery box, rail band)")
@@ -299,11 +312,11 @@ def battery_rail_overlap(battery_packs, rail_band):
     return _binding([sv.tightest(pairs)], 0.0, "must not overlap")
 
 
-@node("mm", profile="corrected", eq="min_battery signed gap to the rail band (negative: overlap depth)",
-      requirement=requires("battery_rail_ok", ">= 0", "No battery overlaps the frame rails in side view (not between the rails)."))
-def battery_rail_margin(battery_rail_overlap):
-    """Clearance of the batteries from the frame-rail band (the binding pack is its child)."""
-    return battery_rail_overlap.value
+battery_rail_margin = binding_margin(
+    "battery_rail_overlap", "mm", "min_battery signed gap to the rail band (negative: overlap depth)",
+    requires("battery_rail_ok", ">= 0",
+             "No battery overlaps the frame rails in side view (not between the rails)."),
+    "Clearance of the batteries from the frame-rail band (the binding pack is its child).")
 
 
 @node("mm", profile="corrected", inputs={"max_battery_width": "mm", "battery_width": "mm"}, eq="w_max − w_bat",
@@ -333,12 +346,11 @@ def packaging(side_view):
     return _binding(gaps, 0.0, "must not overlap")
 
 
-@node("mm", profile="corrected", eq="min signed gap of the packaging constraints",
-      requirement=requires("packaging_ok", ">= 0", "Occupants clear of motors, inverters, gearboxes and differentials; no two "
-                           "components overlap; everything inside the body and above the ground clearance line."))
-def packaging_margin(packaging):
-    """Clearance of the tightest packaging constraint (the binding shapes are its child)."""
-    return packaging.value
+packaging_margin = binding_margin(
+    "packaging", "mm", "min signed gap of the packaging constraints",
+    requires("packaging_ok", ">= 0", "Occupants clear of motors, inverters, gearboxes and differentials; "
+             "no two components overlap; everything inside the body and above the ground clearance line."),
+    "Clearance of the tightest packaging constraint (the binding shapes are its child).")
 
 
 @node(None, profile="corrected", inputs={"min_vision_up": "deg", "min_vision_down": "deg"},
@@ -360,11 +372,10 @@ def vision(body_outline, seated_occupants, min_vision_up, min_vision_down):
     return sv.Binding(f"{a} vs {b}", value, "deg", f"{value:+.2f}° to spare")
 
 
-@node("deg", profile="corrected", eq="min(α_up − 15°, α_down − 6°)",
-      requirement=requires("vision_ok", ">= 0", "The driver sees at least 15° up and 6° down past the body."))
-def vision_margin(vision):
-    """Vision-cone angle to spare (the binding body point is its child)."""
-    return vision.value
+vision_margin = binding_margin(
+    "vision", "deg", "min(α_up − 15°, α_down − 6°)",
+    requires("vision_ok", ">= 0", "The driver sees at least 15° up and 6° down past the body."),
+    "Vision-cone angle to spare (the binding body point is its child).")
 
 
 @node(None, profile="corrected", inputs={"min_head_room_front": "m", "min_head_room_rear": "m"},
@@ -380,11 +391,10 @@ def head_room(body_outline, seated_occupants, min_head_room_front, min_head_room
                       f"{code} {h61 * 1e3:.1f} mm (needs {limit * 1e3:g})")
 
 
-@node("mm", profile="corrected", eq="min(H61 − 975, H61-2 − 950)",
-      requirement=requires("head_room_ok", ">= 0", "Effective head room at least 975 mm front and 950 mm rear."))
-def head_room_margin(head_room):
-    """Head room to spare in the tighter row (the row and its H61 are the child)."""
-    return head_room.value
+head_room_margin = binding_margin(
+    "head_room", "mm", "min(H61 − 975, H61-2 − 950)",
+    requires("head_room_ok", ">= 0", "Effective head room at least 975 mm front and 950 mm rear."),
+    "Head room to spare in the tighter row (the row and its H61 are the child).")
 
 
 @node(None, profile="corrected", inputs={"cargo_width": "m", "cargo_volume": "m**3"},

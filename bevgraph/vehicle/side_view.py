@@ -63,9 +63,12 @@ class Shape:
     def bottom(self) -> float:
         return shapely.bounds(self.geometry)[1]
 
-    def __repr__(self) -> str:
+    def describe(self) -> str:
         x0, z0, x1, z1 = self.geometry.bounds
-        return f"Shape({self.name}: x {x0:.3f}..{x1:.3f}, z {z0:.3f}..{z1:.3f} m)"
+        return f"{self.name}: x {x0:.3f}..{x1:.3f}, z {z0:.3f}..{z1:.3f} m"
+
+    def __repr__(self) -> str:
+        return f"Shape({self.describe()})"
 
 
 class Shapes:
@@ -81,7 +84,7 @@ class Shapes:
         return iter(self.items)
 
     def __repr__(self) -> str:
-        return "; ".join(repr(s)[6:-1] for s in self.items) or "none"
+        return "; ".join(s.describe() for s in self.items) or "none"
 
 
 def rectangle(name: str, kind: str, x: float, z_bottom: float, length: float, height: float, unit: str = "") -> Shape:
