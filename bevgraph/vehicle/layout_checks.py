@@ -54,7 +54,9 @@ def breakover_angle_margin(breakover_angle, min_breakover_angle):
 @node("mm", profile="corrected", eq="z_lowest − H156_min (every shape but the wheels)",
       requirement=requires("ground_clearance_ok", ">= 0", "Ground clearance at least 130 mm fully laden."))
 def ground_clearance_margin(lowest_point):
-    """Ground clearance to spare under the lowest shape. The whole model is the laden car
+    """Ground clearance to spare under the lowest shape.
+
+    The whole model is the laden car
     (its mass carries the four occupants and the cargo, i.e. GVWR), so the shapes stand at
     the laden ride height H156."""
     return lowest_point.value

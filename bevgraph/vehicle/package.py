@@ -164,8 +164,9 @@ def drive_units(front_axle_motors, rear_axle_motors, front_motor_position, rear_
                 rear_axle_position, ground_clearance, motor_diameter, inverter_box_length, inverter_box_height,
                 gearbox_high_torque, gearbox_low_length, gearbox_high_length, gearbox_low_height,
                 gearbox_high_height, gearbox_flange_distance, differential_box, driveline_cg_height):
-    """Side-view shapes of the motors, inverters, gearboxes and differentials (transverse
-    motors: circles). The members of one axle's drive unit sit side by side across the car or
+    """Side-view shapes of the motors, inverters, gearboxes and differentials.
+
+    Transverse motors are circles. The members of one axle's drive unit sit side by side across the car or
     on each other, so they may touch or overlap each other in side view."""
     gb_length = gearbox_high_length if gearbox_high_torque else gearbox_low_length
     gb_height = gearbox_high_height if gearbox_high_torque else gearbox_low_height
@@ -197,6 +198,7 @@ def drive_units(front_axle_motors, rear_axle_motors, front_motor_position, rear_
 def battery_packs(battery_volume, battery_width, battery_front_share, front_battery_x, front_battery_thickness,
                   front_battery_bottom, rear_battery_x, rear_battery_thickness, rear_battery_bottom):
     """The battery packs' side-view boxes (a pack with no share of the battery is left out).
+
     Their heights are set above the ground, not on the rails, so the frame-rail section moves
     none of the package but the rail band (the rail sizing screens sections one by one)."""
     area = battery_volume / battery_width
@@ -221,8 +223,10 @@ def rail_band(ground_clearance, rail_height, vehicle_length):
       eq="body above the bay floor: ahead of the cowl (front), behind the rear H-point under the deck (rear), "
          "less the occupants")
 def cargo_regions(body_outline, occupant_rows, cargo_floor_height, cowl_x):
-    """Where the cargo bays can be: inside the body above the bay floor, ahead of the cowl
-    (front) and behind the rear occupants under the rear deck (rear), clear of the occupants."""
+    """Where the cargo bays can be, clear of the occupants.
+
+    Inside the body above the bay floor: ahead of the cowl (front), and behind the rear
+    occupants under the rear deck (rear)."""
     floor = cargo_floor_height
     length = body_outline.points["tail bottom"][0]
     deck = body_outline.points["rear deck"][1]
@@ -235,8 +239,9 @@ def cargo_regions(body_outline, occupant_rows, cargo_floor_height, cowl_x):
 
 @node(None, profile="corrected", eq="cargo region less the components' boxes (20 mm walls), parts thinner than 100 mm dropped")
 def cargo_bays(cargo_regions, drive_units, battery_packs):
-    """The front and rear cargo bays: the room the components (their bounding boxes and a
-    20 mm wall) leave in the cargo regions; parts thinner than 100 mm (hydraulic diameter
+    """The front and rear cargo bays: the room the components leave in the cargo regions.
+
+    The components take their bounding boxes and a 20 mm wall; parts thinner than 100 mm (hydraulic diameter
     4·area/perimeter) do not count."""
     bounds = shapely.bounds([s.geometry for s in (*drive_units, *battery_packs)]).reshape(-1, 4)
     taken = shapely.union_all(shapely.box(bounds[:, 0] - BAY_WALL, bounds[:, 1] - BAY_WALL,
@@ -261,8 +266,9 @@ def wheels(tyre_diameter, front_axle_position, rear_axle_position):
 
 @node(None, profile="corrected", inputs={"ground_clearance": "m"}, eq="every shape of the package")
 def side_view(body_outline, wheels, seated_occupants, drive_units, battery_packs, cargo_bays, ground_clearance):
-    """The side-view package of the design (what the checks, the CG and the drawing read);
-    the frame-rail band is its own node, the one shape the rail section moves."""
+    """The side-view package of the design: what the checks, the CG and the drawing read.
+
+    The frame-rail band is its own node, the one shape the rail section moves."""
     return sv.SideView(body_outline, wheels, seated_occupants, (*drive_units, *battery_packs), tuple(cargo_bays),
                        ground_clearance)
 
@@ -348,8 +354,8 @@ def packaging(side_view):
 
 packaging_margin = binding_margin(
     "packaging", "mm", "min signed gap of the packaging constraints",
-    requires("packaging_ok", ">= 0", "Occupants clear of motors, inverters, gearboxes and differentials; "
-             "no two components overlap; everything inside the body and above the ground clearance line."),
+    requires("packaging_ok", ">= 0", "Occupants clear of motors, inverters, gearboxes, differentials; "
+             "components apart; all inside the body, above H156."),
     "Clearance of the tightest packaging constraint (the binding shapes are its child).")
 
 
@@ -424,7 +430,9 @@ def cargo_margin_from_bays(cargo_capacity, cargo_mass, required_cargo_mass):
 @node(None, profile="corrected", inputs={"front_axle_position": "m", "rear_axle_position": "m"},
       eq="vertices of the body and the components, and each one's lowest point at mid-wheelbase")
 def underbody_points(side_view, front_axle_position, rear_axle_position):
-    """The points a ramp or the ground can touch: (names, x [m], z [m]). The occupants sit
+    """The points a ramp or the ground can touch: (names, x [m], z [m]).
+
+    The occupants sit
     inside the body outline (packaging_ok), so a ramp that clears the body clears them; the
     frame-rail band's bottom is the body's bottom line (H156)."""
     shapes = side_view.components
