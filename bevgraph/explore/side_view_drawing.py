@@ -240,6 +240,12 @@ def _vision(ax, model: Model, red: set[str]) -> None:
     _ray(ax, (ex, ez), up, reach, color=colour, ls="--", lw=1, zorder=6).set_gid("vision-ray-up")
     _ray(ax, (ex, ez), -down, reach, color=colour, ls="--", lw=1, zorder=6).set_gid("vision-ray-down")
     ax.plot([ex], [ez], "o", color=colour, ms=4, zorder=7)
+    points = model.value("body_outline").points
+    for name in ("windshield header", "cowl", "hood front"):  # the body point a failing ray binds on
+        if any(n.startswith(name + " (") for n in red):
+            px, pz = points[name]
+            ax.plot([px * 1e3], [pz * 1e3], "o", ms=8, mfc="none", mec=RED, mew=2, zorder=8, gid=f"binding-{name.replace(' ', '-')}")
+            ax.text(px * 1e3 - 30, pz * 1e3 + 30, name, color=RED, fontsize=7, ha="right", zorder=8)
     ax.text(ex - 60, ez - 20, f"driver's eye\n{up:g}° up, {down:g}° down", fontsize=6.5, color=colour, ha="right",
             va="top", zorder=7)
 

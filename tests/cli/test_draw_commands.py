@@ -70,6 +70,15 @@ def test_a_failing_design_is_red_and_named(cli, tmp_path):
     assert "battery_clearance_ok" in text_of(root) and "front battery vs front occupants" in text_of(root)
 
 
+def test_a_failing_vision_ray_marks_the_body_point_it_binds_on(cli, tmp_path):
+    out = tmp_path / "cowl.svg"
+    code, _, err = cli("draw", "--out", out, "--set", "cowl_height=1060mm")
+    assert code == 0, err
+    root, ids = groups(out)
+    assert "binding-cowl" in ids and RED in style_of(ids["vision-ray-down"])
+    assert "vision_ok" in text_of(root) and "driver's eye vs cowl (6° down)" in text_of(root)
+
+
 def test_png_for_final_and_failing_designs(cli, tmp_path):
     for name, sets in (("final.png", ()), ("rail.png", ("--set", "front_battery_bottom=200mm"))):
         out = tmp_path / name
