@@ -49,9 +49,9 @@ def cli():
     """bevgraph: battery-electric-vehicle concept design as an equation graph with units."""
 
 
-from . import explore_commands, model_commands, report_commands, whatif_commands  # noqa: E402  (they add their commands)
+from . import draw_commands, explore_commands, model_commands, report_commands, whatif_commands  # noqa: E402
 
-for _module in (model_commands, explore_commands, whatif_commands, report_commands):
+for _module in (model_commands, explore_commands, whatif_commands, report_commands, draw_commands):
     _module.register(cli)
 
 

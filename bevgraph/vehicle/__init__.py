@@ -22,11 +22,11 @@ UNITS = (
 define_units(UNITS)
 
 from . import (cg, configuration, cost, driveline, dynamics, energy, epa, frame_rail, generic_motor,  # noqa: E402
-               inputs, layout, layout_checks, mass, performance, profit, suspension, tables)
+               inputs, layout, layout_checks, mass, package, performance, profit, suspension, tables)
 
 # in the order the subsystems run (bevgraph order groups its stages by them)
-MODULES = (inputs, generic_motor, tables, configuration, driveline, mass, layout, frame_rail, cg, cost, suspension,
-           layout_checks, dynamics, energy, performance, epa, profit)
+MODULES = (inputs, generic_motor, tables, configuration, driveline, mass, layout, package, frame_rail, cg, cost,
+           suspension, layout_checks, dynamics, energy, performance, epa, profit)
 
 _HERE = Path(__file__).resolve().parent
 MODELS_DIR = _HERE.parent / "_models"

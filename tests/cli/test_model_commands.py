@@ -5,6 +5,8 @@ import json
 
 import pytest
 
+import bevgraph
+
 
 FINAL = "models/aue881_final.toml"
 
@@ -31,7 +33,13 @@ def test_eval_default_is_corrected_final_design_and_says_it_fails(cli):
     code, out, err = cli("eval")
     assert code == 0, err
     assert out.startswith("aue881_final [corrected]")
-    assert "FAILS 2 of 16 requirement checks: rail_stress_ok, cg_ok" in out
+    checks = bevgraph.load(cache=False).checks()
+    assert f"FAILS 1 of {len(checks)} requirement checks: cg_ok" in out
+    for check in ("battery_clearance_ok", "battery_rail_ok", "battery_width_ok", "packaging_ok", "vision_ok",
+                  "head_room_ok", "cargo_ok"):  # the package's checks, each with its margin
+        assert f"{check}  " in out and out.split(check, 1)[1].split("
+", 1)[0].split()[1] == "margin"
+    assert "not checked" not in out  # every requirement of the problem is checked
 
 
 def test_set_with_units_and_aliases(cli):
