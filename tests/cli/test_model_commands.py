@@ -37,8 +37,7 @@ def test_eval_default_is_corrected_final_design_and_says_it_fails(cli):
     assert f"FAILS 1 of {len(checks)} requirement checks: cg_ok" in out
     for check in ("battery_clearance_ok", "battery_rail_ok", "battery_width_ok", "packaging_ok", "vision_ok",
                   "head_room_ok", "cargo_ok"):  # the package's checks, each with its margin
-        assert f"{check}  " in out and out.split(check, 1)[1].split("
-", 1)[0].split()[1] == "margin"
+        assert f"{check}  " in out and out.split(check, 1)[1].split("\n", 1)[0].split()[1] == "margin"
     assert "not checked" not in out  # every requirement of the problem is checked
 
 

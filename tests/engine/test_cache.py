@@ -44,6 +44,11 @@ def assert_same(a, b, where="value"):
     elif is_dataclass(a):
         for f in fields(a):
             assert_same(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+    elif hasattr(a, "equals_exact"):  # a shapely geometry (the side-view package's shapes)
+        assert a.equals_exact(b, 0.0), where
+    elif hasattr(type(a), "__slots__"):  # the package's plain shape objects: slot by slot
+        for slot in type(a).__slots__:
+            assert_same(getattr(a, slot), getattr(b, slot), f"{where}.{slot}")
     elif isinstance(a, (list, tuple)):
         assert len(a) == len(b), where
         for i, (x, y) in enumerate(zip(a, b)):

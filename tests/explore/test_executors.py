@@ -41,9 +41,10 @@ def test_job_carries_no_cache_path_and_workers_resolve_their_own(tmp_path, monke
 
 
 def test_optimize_on_dask_gives_the_same_digits_as_locally(tmp_path, monkeypatch):
-    m = bevgraph.load(SWEEP, "corrected", cache=False)
+    rear_pack = {"battery_front_share": "0"}  # the front drive unit leaves no room for a front pack
+    m = bevgraph.load(SWEEP, "corrected", cache=False, set=rear_pack)
     space = opt.make_space(m, **BOX)
-    job = evaluation.Job.create(SWEEP, "corrected", {}, True)
+    job = evaluation.Job.create(SWEEP, "corrected", rear_pack, True)
     results = {}
     for where in ("local", "dask"):  # each from a cold cache of its own: no row is a lookup of the other's
         folder = tmp_path / where

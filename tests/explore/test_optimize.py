@@ -79,7 +79,8 @@ def test_optimize_command_is_deterministic(capsys):
     text = " ".join(line.strip() for line in first)
     assert "under corrected with aue881_sweep.toml's other settings" in text
     assert "the published profit of that design, 1.934149 × 10⁹ $, is the legacy profile with aue881_final.toml's" in text
-    assert "feasible: passes the 16 requirement checks of the corrected profile" in text
+    checks = len(bevgraph.load(SWEEP, "corrected", cache=False).checks())
+    assert f"feasible: passes the {checks} requirement checks of the corrected profile" in text
 
 
 def test_optimize_ranks_by_the_corrected_checks_unless_told(capsys):

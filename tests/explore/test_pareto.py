@@ -65,8 +65,8 @@ def corrected_sweep(tmp_path_factory):
     folder = tmp_path_factory.mktemp("pareto")
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("BEVGRAPH_CACHE_DIR", str(folder / "cache"))
-        assert run("sweep", "--model", SWEEP, "--profile", "corrected", "--grid", "configuration=FWD1,AWD2",
-                   "--grid", "motor=A,C", "--grid", "battery_capacity=30..120:30kWh", "--grid", "drive_ratio=2..4:1",
+        assert run("sweep", "--model", SWEEP, "--profile", "corrected", "--grid", "configuration=FWD2,RWD2",
+                   "--grid", "battery_front_share=0,1", "--grid", "motor=A,C", "--grid", "battery_capacity=30..120:30kWh", "--grid", "drive_ratio=2..4:1",
                    "--out", folder / "r.csv", "--workers", 2) == 0
     return folder / "r.csv"
 
@@ -81,7 +81,7 @@ def test_summary_lists_the_front_of_a_real_sweep_and_csv_keeps_the_file_rows(cor
     assert f"for profit (maximised), range (maximised): {len(expected)} designs" in out
     lines = out.splitlines()
     rule = next(i for i, line in enumerate(lines) if line.startswith("------"))
-    listed = {int(line.split()[0]) for line in lines[rule + 1:]}
+    listed = {int(line.split()[0]) for line in lines[rule + 1:] if line[:1].isdigit()}
     assert listed == expected
     code, out, err = cli("summary", corrected_sweep, "--pareto", "profit:max,range:max", "--format", "csv")
     assert code == 0, err
