@@ -5,7 +5,6 @@ import click
 
 from .options import model_options, no_cache_option, open_model
 
-PACKAGE_PROFILE = "corrected"  # the profile whose nodes build the side-view package
 
 
 def register(cli: click.Group) -> None:
@@ -25,7 +24,7 @@ def draw(model, profile, sets, no_cache, out, fmt, all_checks):
     Under a profile without a package (legacy) the shapes come from the corrected profile's
     package of the same design, and the figure says so.
     """
-    from ..explore.side_view_drawing import draw as draw_side_view
+    from ..explore.side_view_drawing import PACKAGE_PROFILE, draw as draw_side_view
 
     m = open_model(model, profile, sets, no_cache)
     geometry = None

@@ -108,6 +108,10 @@ class Session:
             self._given[canonical] = given
         self._forget(canonical)
 
+    def values_from(self, origin: str) -> dict[str, Any]:
+        """The values given from one origin (``--set``, a model file's name ...), by node."""
+        return {n: v for n, (v, o) in self._given.items() if o == origin}
+
     def origin_of_given(self, name: str) -> str | None:
         """Where a value given to the node came from (``--set``, a model file ...), None if not given."""
         given = self._given.get(self.graph.resolve(name))

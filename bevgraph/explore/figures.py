@@ -545,22 +545,23 @@ FIGURES: dict[str, FigureSpec] = {spec.name: spec for spec in (
 )}
 
 
-def _side_view_hook() -> None:
-    """Register the package side view when its module is installed (another feature builds it).
+def draw_side_view(m: Model, fig) -> None:
+    """The package drawing (``bevgraph draw``); a profile without the package (legacy) is drawn
+    in the corrected package's shapes, as ``bevgraph draw`` does."""
+    from . import side_view_drawing
 
-    The module must offer ``draw_side_view(model, figure)``, filling a matplotlib Figure like
-    the functions here; until it exists the figure is simply not offered.
-    """
-    try:
-        module = importlib.import_module("bevgraph.explore.side_view")
-    except ImportError:
-        return
-    draw = getattr(module, "draw_side_view", None)
-    if callable(draw):
-        FIGURES["side-view"] = FigureSpec("side-view", "Side view", "the package drawing", draw, 4.2)
+    geometry = None
+    if "side_view" not in m.graph.nodes:
+        from ..api import load
+
+        geometry = load(m.spec.path, side_view_drawing.PACKAGE_PROFILE, cache=m.session.cache,
+                        set=m.session.values_from("--set"))
+    fig.set_layout_engine("none")  # the drawing places its own axes, true to scale
+    side_view_drawing.fill(m, fig, geometry=geometry)
 
 
-_side_view_hook()
+FIGURES["side-view"] = FigureSpec("side-view", "Side view", "the package drawing, true to scale", draw_side_view,
+                                  8.2, size=lambda m, **_: (15, 8.2))
 
 
 def figure_spec(name: str) -> FigureSpec:

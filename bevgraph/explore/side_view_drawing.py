@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 from shapely.ops import polylabel
 
+from ..engine.units import fmt_unit
 from ..engine.errors import InputError
 from ..engine.model import Model
 from ..vehicle import side_view as sv
@@ -63,7 +64,7 @@ def failures(model: Model, all_checks: bool = False) -> tuple[list[Failure], int
         if model.value(check):
             continue
         margin = g.margin_of(check)
-        unit = model.unit(margin) or ""
+        unit = fmt_unit(model.unit(margin))
         binding = _binding_of(model, margin)
         if isinstance(binding, sv.Binding):
             shapes = tuple(s.strip() for s in binding.shapes.split(" vs "))
@@ -104,20 +105,37 @@ def draw(model: Model, out: str | Path, fmt: str | None = None, geometry: Model 
 
         matplotlib.use("Agg")
         from matplotlib.figure import Figure
-        from matplotlib.lines import Line2D
-        from matplotlib.patches import Patch, Polygon as MplPolygon
     except ImportError:
         raise InputError("draw needs matplotlib: pip install 'bevgraph[explore]'") from None
     out = Path(out)
     fmt = (fmt or out.suffix.lstrip(".") or "svg").lower()
     if fmt not in FORMATS:
         raise InputError(f"--out {out.name}: draw writes {' or '.join(FORMATS)}, not {fmt!r}")
+    fig = Figure(figsize=SIZE)
+    fill(model, fig, geometry=geometry, all_checks=all_checks)
+    try:
+        with matplotlib.rc_context({"svg.fonttype": "none"}):  # labels stay text in the SVG
+            fig.savefig(out, format=fmt, dpi=130)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot write {out}: {exc}") from None
+    return out
+
+
+SIZE = (15, 8.2)  # [in] the drawing's figure size
+PACKAGE_PROFILE = "corrected"  # the profile whose nodes build the side-view package
+
+
+def fill(model: Model, fig, geometry: Model | None = None, all_checks: bool = False) -> None:
+    """Draw the side view of ``model`` into the matplotlib Figure ``fig`` (``bevgraph draw``
+    and the report's side-view figure)."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch, Polygon as MplPolygon
+
     shapes_model = geometry or model
     view: sv.SideView = shapes_model.value("side_view")
     fails, evaluated = failures(model, all_checks)
     red = {name for f in fails for name in f.shapes}
 
-    fig = Figure(figsize=(15, 8.2))
     ax = fig.add_axes((0.05, 0.30, 0.93, 0.62))
     ax.set_aspect("equal")
 
@@ -197,12 +215,6 @@ def draw(model: Model, out: str | Path, fmt: str | None = None, geometry: Model 
     if not all_checks:
         lines.append("(simulation checks - range, skidpad, slope, torque - are not drawn; see bevgraph eval)")
     fig.text(0.40, 0.21, "\n".join(lines), fontsize=8, va="top", color=colour, family="monospace", gid="checks")
-    try:
-        with matplotlib.rc_context({"svg.fonttype": "none"}):  # labels stay text in the SVG
-            fig.savefig(out, format=fmt, dpi=130)
-    except (OSError, ValueError) as exc:
-        raise InputError(f"cannot write {out}: {exc}") from None
-    return out
 
 
 def _label_point(geom, kind: str) -> tuple[float, float]:

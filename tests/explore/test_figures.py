@@ -65,7 +65,7 @@ EXPECTED = {
 
 def test_every_figure_is_tested():
     assert set(EXPECTED) <= set(figures.FIGURES)
-    assert set(figures.FIGURES) - set(EXPECTED) <= {"side-view"}
+    assert set(figures.FIGURES) - set(EXPECTED) == {"side-view"}  # tested below
 
 
 @pytest.mark.parametrize("profile", ["legacy", "corrected"])
@@ -145,20 +145,14 @@ def test_figure_without_data_says_why():
         figures.render(m, "acceleration")
 
 
-def test_side_view_is_registered_when_its_module_exists(monkeypatch, designs):
-    module = types.ModuleType("bevgraph.explore.side_view")
-
-    def draw_side_view(model, fig):
-        ax = fig.subplots()
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("z [m]")
-
-    module.draw_side_view = draw_side_view
-    monkeypatch.setitem(sys.modules, "bevgraph.explore.side_view", module)
-    monkeypatch.setattr(figures, "FIGURES", dict(figures.FIGURES))
-    figures._side_view_hook()
-    assert "side-view" in figures.FIGURES
-    assert "z [m]" in svg_texts(figures.render(designs["corrected"], "side-view"))
+@pytest.mark.parametrize("profile", ["legacy", "corrected"])
+def test_side_view_is_the_package_drawing(designs, profile):
+    texts = svg_texts(figures.render(designs[profile], "side-view"))
+    assert "x from the front bumper [mm]" in texts and "z above the ground [mm]" in texts
+    assert any("side view, true to scale, mm" in t for t in texts)
+    assert any(t.startswith("CG (") for t in texts)
+    if profile == "legacy":  # no package of its own: drawn in the corrected shapes, and it says so
+        assert any("the corrected package" in t for t in texts)
 
 
 def test_inline_svg_prefixes_ids():
