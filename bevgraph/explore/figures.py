@@ -14,7 +14,6 @@ otherwise.
 """
 from __future__ import annotations
 
-import importlib
 import io
 import math
 import re

@@ -36,7 +36,7 @@ from ..engine.errors import BevgraphError, InputError
 from ..engine.model import Model
 from ..engine.units import fmt_unit, parse_quantity
 from . import executors
-from .evaluation import STATUS_COLUMNS, DesignEvaluator, Job
+from .evaluation import DesignEvaluator, Job
 from .progress import Progress
 from .recorder import CsvRecorder
 from .sensitivity import numeric_outputs

@@ -40,10 +40,10 @@ class MotorMap:
     specs: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        for field in ("peak_speed", "peak_torque", "map_speed", "map_torque", "efficiency"):
-            arr = np.ascontiguousarray(getattr(self, field), dtype=float)
+        for name in ("peak_speed", "peak_torque", "map_speed", "map_torque", "efficiency"):
+            arr = np.ascontiguousarray(getattr(self, name), dtype=float)
             arr.setflags(write=False)
-            object.__setattr__(self, field, arr)
+            object.__setattr__(self, name, arr)
         if self.efficiency.shape != (self.map_torque.size, self.map_speed.size):
             raise TableError(f"motor {self.name}: efficiency map is {self.efficiency.shape}, "
                             f"expected {(self.map_torque.size, self.map_speed.size)} (torque x speed)")
@@ -110,10 +110,10 @@ class DriveCycle:
     speed: np.ndarray
 
     def __post_init__(self):
-        for field in ("time", "speed"):
-            arr = np.ascontiguousarray(getattr(self, field), dtype=float)
+        for name in ("time", "speed"):
+            arr = np.ascontiguousarray(getattr(self, name), dtype=float)
             arr.setflags(write=False)
-            object.__setattr__(self, field, arr)
+            object.__setattr__(self, name, arr)
         if self.time.size != self.speed.size or self.time.size < 2:
             raise TableError(f"cycle {self.name}: time and speed need the same length (>= 2)")
         if not np.all(np.diff(self.time) > 0):

@@ -173,6 +173,5 @@ INPUTS = [
     Input("min_ground_clearance", "mm", 130.0, "minimum ground clearance fully laden (GVWR)", bounds=(0.0, 1000.0)),
     Input("required_wheelbase", "mm", 2700.0, "wheelbase fixed by the problem", bounds=(1000.0, 6000.0)),
     Input("required_cargo_mass", "kg", 28.0, "cargo mass to carry (7 kg per occupant)", bounds=(0.0, 2000.0)),
-    Input("cargo_space", "m**3", 0.738, "cargo space of the side-view layout (the report's 0.738 m³)", bounds=(0.0, 20.0), tags=("layout",)),
     Input("ride_frequency_tolerance", "", 0.01, "allowed relative deviation of the ride frequencies and damping ratio", bounds=(0.0, 1.0)),
 ]

@@ -1,8 +1,6 @@
 """The design figures: each writes a file with its axes, units and the design's own values."""
 from __future__ import annotations
 
-import sys
-import types
 import xml.etree.ElementTree as ET
 
 import numpy as np

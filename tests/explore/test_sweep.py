@@ -15,7 +15,7 @@ import pytest
 import bevgraph
 from conftest import run_cli as run
 from bevgraph.engine.errors import InputError
-from bevgraph.explore import evaluation, executors
+from bevgraph.explore import executors
 from bevgraph.explore.recorder import read_meta, read_results
 
 SWEEP = "models/aue881_sweep.toml"
