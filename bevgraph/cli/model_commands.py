@@ -59,7 +59,8 @@ def eval_cmd(nodes, model, profile, sets, no_cache, fmt, wide):
 @model_options
 @no_cache_option
 @click.option("--depth", type=click.IntRange(min=0), help="Show at most this many levels.")
-@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True,
+              help="Output format.")
 def explain(node, model, profile, sets, no_cache, depth, fmt):
     """The dependency tree of NODE with values, units, origins and formulas."""
     m = open_model(model, profile, sets, no_cache)
@@ -136,7 +137,8 @@ def nodes(model, profile, role, fmt):
 @click.command()
 @click.argument("node", required=False)
 @model_options(sets=False)
-@click.option("--format", "fmt", type=click.Choice(["dot", "mermaid"]), default="dot", show_default=True)
+@click.option("--format", "fmt", type=click.Choice(["dot", "mermaid"]), default="dot", show_default=True,
+              help="Graphviz dot or Mermaid flowchart text.")
 def graph(node, model, profile, fmt):
     """The graph (or NODE's ancestry) as Graphviz dot or Mermaid."""
     m = open_model(model, profile)
@@ -166,7 +168,8 @@ def check(model, profile, sets):
 @click.option("--set", "sets", multiple=True, metavar="NAME=VALUE", help="Set an input in every row (repeatable).")
 @click.option("--all", "show_all", is_flag=True, help="Also list corrections that move none of the outputs.")
 @click.option("--wide", is_flag=True, help="One table, a column per output, however wide.")
-@click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table", show_default=True)
+@click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table", show_default=True,
+              help="Output format.")
 def diff(outputs, model, base, other, sets, show_all, wide, fmt):
     """What each correction moves: OUTPUTS (default: the model file's `diff_outputs`, else its
     outputs) under BASE, then with one correction (node variant, or a group that shares data)

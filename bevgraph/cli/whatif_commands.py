@@ -50,7 +50,8 @@ def register(group: click.Group) -> None:
                    "market, mass ... (repeatable).")
 @click.option("--step", default="1%", show_default=True, metavar="H", help="Relative step h of the central difference x(1±h).")
 @click.option("--top", type=click.IntRange(min=1), help="List only the N inputs of largest |elasticity| per output.")
-@click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table", show_default=True)
+@click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table", show_default=True,
+              help="Output format.")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), help="Also draw a tornado figure, e.g. tornado.png.")
 def sensitivity(outputs, model, profile, sets, no_cache, wrt, wrt_tag, step, top, fmt, plot_file):
     """Derivative and elasticity of OUTPUTS with respect to each input, by central differences
@@ -95,14 +96,16 @@ def _top(frame, n: int):
 @click.option("--dist", "dists", multiple=True, required=True, metavar="NAME=FAMILY(ARGS)",
               help="An uncertain input: normal(MEAN,SD), uniform(LO,HI), triangular(LO,MODE,HI) or "
                    "lognormal(MEAN,SD); values with units, a bare number in the input's unit (repeatable).")
-@click.option("--samples", type=click.IntRange(min=1, max=10_000_000), default=1000, show_default=True)
+@click.option("--samples", type=click.IntRange(min=1, max=10_000_000), default=1000, show_default=True,
+              help="Monte Carlo samples.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the sample design.")
 @click.option("--design", type=click.Choice(["lhs", "sobol", "random"]), default="lhs", show_default=True,
               help="Latin hypercube, scrambled Sobol (best with a power of 2 samples) or plain random.")
 @click.option("--out", type=click.Path(dir_okay=False), help="Record every sample in this CSV (resumable).")
 @click.option("--resume", is_flag=True, help="Skip the samples already in --out and add the rest.")
 @click.option("--overwrite", is_flag=True, help="Replace an existing --out.")
-@click.option("--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True)
+@click.option("--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True,
+              help="Output format.")
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), help="Also draw the histograms, e.g. hist.png.")
 @parallel_options
 def uncertainty(outputs, model, profile, sets, dists, samples, seed, design, out, resume, overwrite, fmt, plot_file,

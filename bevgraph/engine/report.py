@@ -177,7 +177,8 @@ def explain_text(tree: Explanation, width: int = 100) -> str:
             lines.append(head + tail)
             if text:
                 pad = child_prefix + ("│  " if item.children else "   ")
-                lines.extend(_fill(detail, max(30, width - len(pad)), pad))
+                lines.extend(_fill(detail, max(30, width - len(pad)), pad,
+                                   whole_first=item.variant not in ("input", item.name)))
         for i, child in enumerate(item.children):
             walk(child, child_prefix, i == len(item.children) - 1, False)
 
@@ -185,11 +186,11 @@ def explain_text(tree: Explanation, width: int = 100) -> str:
     return "\n".join(lines)
 
 
-def _fill(parts: list[str], width: int, pad: str) -> list[str]:
-    """Lines of at most ``width`` characters after ``pad``; the variant (the first part) and
-    the time stay whole, the formula breaks between words."""
-    tokens = [parts[0]] if parts else []
-    for part in parts[1:]:
+def _fill(parts: list[str], width: int, pad: str, whole_first: bool = True) -> list[str]:
+    """Lines of at most ``width`` characters after ``pad``; the variant (the first part, when
+    ``whole_first``) and the time stay whole, the formula breaks between words."""
+    tokens = [parts[0]] if parts and whole_first else []
+    for part in parts[1 if whole_first else 0:]:
         tokens.extend([part] if part.startswith("(") and part.endswith(" ms)") else part.split(" "))
     lines, current = [], ""
     for token in tokens:

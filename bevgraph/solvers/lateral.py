@@ -611,7 +611,10 @@ def _first_root(fun, lo: float, grid) -> float | None:
         if not math.isfinite(f_hi):
             return None
         if f_hi >= 0.0:
-            return brentq(fun, lo, hi, xtol=1e-13, rtol=1e-14)
+            try:
+                return brentq(fun, lo, hi, xtol=1e-13, rtol=1e-14)
+            except ValueError:  # fun is NaN inside the bracket (the stable branch ends there): no root
+                return None
         lo, f_lo = hi, f_hi
     return None
 

@@ -53,3 +53,52 @@ def test_legacy_summary_flags_the_placeholder_and_names_its_checks():
     assert "1 of them never reach 100 km/h (their accel_0_100 is the legacy 1 s placeholder)" in text
     ranked = text.split("best 2 feasible designs by profit")[1].splitlines()
     assert ranked[4].split()[:2] == ["1", "B"]  # the 3e9 design that never reaches 100 km/h is not first
+
+
+def test_every_option_has_help():
+    import click
+
+    from bevgraph.cli import cli as group
+
+    missing = [f"{name} {p.opts[0]}" for name, command in group.commands.items() for p in command.params
+               if isinstance(p, click.Option) and not p.help]
+    assert missing == []
+
+
+def test_parquet_results_carry_their_units(cli, tmp_path):
+    pq = pytest.importorskip("pyarrow.parquet")
+    out = tmp_path / "s.parquet"
+    code, stdout, err = cli("sweep", *GRID, "--out", out)
+    assert code == 0, err
+    table = pq.read_table(out)
+    assert table.schema.field("range").metadata == {b"unit": b"km"}
+    assert table.schema.field("profit").metadata == {b"unit": b"USD"}
+    assert b"bevgraph" in table.schema.metadata and table.num_rows == 1
+    assert not list(tmp_path.glob(".s.parquet*"))  # the staging file is gone once the table is complete
+
+
+def test_the_last_line_counts_designs_that_failed(cli, tmp_path):
+    code, out, err = cli("sweep", "--grid", "configuration=RWD2", "--grid", "time_step=0.05s,0.0001s",
+                         "--profile", "legacy", "--model", "models/aue881_final.toml", "--out", tmp_path / "e.csv")
+    assert code == 0, err
+    assert "1 design failed with an error (see the error column)" in out
+
+
+@pytest.mark.parametrize("args", [("eval",), ("diff", "--model", "models/aue881_final.toml"),
+                                  ("explain", "profit", "--depth", "4")])
+def test_tables_fit_100_columns(cli, monkeypatch, args):
+    monkeypatch.setenv("COLUMNS", "100")
+    code, out, err = cli(*args)
+    assert code == 0, err
+    assert max(map(len, out.splitlines())) <= 100
+
+
+def test_explain_gives_run_fields_their_units(cli):
+    code, out, _ = cli("explain", "range", "--depth", "1")
+    assert code == 0 and " km" in out.splitlines()[0] and "range=162" not in out
+    assert "m, energy_used=" in out  # RangeRun(..., range=... m, energy_used=... J ...)
+
+
+def test_bevgraph_alone_prints_its_help(cli):
+    code, out, err = cli()
+    assert code == 0 and out.startswith("Usage: bevgraph") and err == ""

@@ -284,3 +284,12 @@ def test_too_stiff_run_is_bounded():
     assert "too stiff" in legacy_skidpad(FINAL, 6.0, 1e-3).reason
     with pytest.raises(ValueError):
         simulate(FINAL, 0.0, 6.0, 10.0)
+
+
+def test_first_root_without_a_root_inside_a_nan_bracket_is_none():
+    from bevgraph.solvers.lateral import _first_root
+
+    def fun(x):  # negative, then NaN, then positive: brentq would fail on the NaN
+        return -1.0 if x < 2.0 else (math.nan if x < 3.0 else 1.0)
+
+    assert _first_root(fun, 1.0, [4.0]) is None
