@@ -417,12 +417,12 @@ def cargo_capacity(cargo_bays, cargo_width, cargo_front_share, cargo_volume):
     return sv.Binding(f"{name} vs its share of the cargo", value, "", detail)
 
 
-@node("", name="cargo_margin", profile="corrected", inputs={"cargo_mass": "kg", "required_cargo_mass": "kg"},
-      eq="min(m_c / m_c,req − 1, V_bay / (share · V_req) − 1)",
+@node("percent", name="cargo_margin", profile="corrected", inputs={"cargo_mass": "kg", "required_cargo_mass": "kg"},
+      eq="100 % · min(m_c / m_c,req − 1, V_bay / (share · V_req) − 1)",
       requirement=requires("cargo_ok", ">= 0", "Carries 28 kg and 0.30 m³ of cargo in its bays."))
 def cargo_margin_from_bays(cargo_capacity, cargo_mass, required_cargo_mass):
-    """Relative cargo capacity to spare: mass, and each bay's volume from its geometry."""
-    return min(cargo_mass / required_cargo_mass - 1.0, cargo_capacity.value)
+    """Relative cargo capacity to spare [%]: mass, and each bay's volume from its geometry."""
+    return 100.0 * min(cargo_mass / required_cargo_mass - 1.0, cargo_capacity.value)
 
 
 # ---------------------------------------------------------------- ground clearance and ramps

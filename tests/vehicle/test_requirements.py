@@ -1,0 +1,21 @@
+"""Every requirement of both profiles is declared on a margin that carries a unit."""
+from __future__ import annotations
+
+import pytest
+
+import bevgraph
+from bevgraph.engine.units import fmt_unit
+
+
+@pytest.mark.parametrize("profile", ["legacy", "corrected"])
+def test_every_check_is_derived_from_a_margin_with_a_unit(profile):
+    m = bevgraph.load(profile=profile, cache=False)
+    checks = m.checks()
+    assert len(checks) == (5 if profile == "legacy" else 22)
+    for check in checks:
+        node, margin = m.node(check), m.node(m.graph.margin_of(check))
+        assert node.role == "requirement" and margin.role == "margin" and margin.requirement.check == check
+        assert fmt_unit(margin.unit), f"{margin.name} has no unit"
+    # nothing else is a pass/fail node: no hand-written check hides among the nodes
+    flags = [n for n in m.graph.names() if m.node(n).margin is None and n.endswith("_ok")]
+    assert flags == []
