@@ -12,7 +12,8 @@ import click
 from ..engine.cache import default_cache_dir
 from ..engine.errors import InputError
 from .explore_commands import _terminate_as_interrupt, parallel_options
-from .options import model_options, no_cache_option, open_model, parse_sets
+from ..explore.recorder import check_writable
+from .options import model_options, no_cache_option, open_model, parse_sets, plural, terminal_width, wrap
 
 
 def parse_step(text: str) -> float:
@@ -58,6 +59,8 @@ def sensitivity(outputs, model, profile, sets, no_cache, wrt, wrt_tag, step, top
     through the graph (a check is replaced by its margin; a choice input lists its alternatives)."""
     from ..explore.sensitivity import records, sensitivity as run, text_report, tornado
 
+    if plot_file:
+        check_writable(Path(plot_file), "--plot")
     m = open_model(model, profile, sets, no_cache)
     h = parse_step(step)
     cache = m.session.cache
@@ -74,8 +77,8 @@ def sensitivity(outputs, model, profile, sets, no_cache, wrt, wrt_tag, step, top
     elif fmt == "csv":
         click.echo(frame.to_csv(index=False).rstrip("\n"))
     else:
-        click.echo(f"{m.name} [{m.profile}]: sensitivities to {inputs} inputs, central differences x(1±h), "
-                   f"h = {100 * h:g} %")
+        click.echo(wrap(f"{m.name} [{m.profile}]: sensitivities to {plural(inputs, 'input')}, central differences "
+                        f"x(1±h), h = {100 * h:g} %", terminal_width()))
         click.echo("elasticity: % change of the output per % change of the input\n")
         click.echo(text_report(frame, m))
         click.echo(f"\nexpensive nodes run: {runs} (result-cache misses), reused from the cache: {reused}")

@@ -572,9 +572,19 @@ def figure_spec(name: str) -> FigureSpec:
     return FIGURES[name]
 
 
+def _matplotlib():
+    """matplotlib with the Agg backend, or a one-line error saying how to get it."""
+    try:
+        import matplotlib
+    except ImportError:
+        raise InputError("figures and the report need matplotlib: pip install 'bevgraph[explore]'") from None
+    matplotlib.use("Agg")
+    return matplotlib
+
+
 def make_figure(m: Model, name: str, **options):
     """A matplotlib Figure of ``name`` for the design ``m`` (``options``: the graph's target, depth)."""
-    import matplotlib
+    matplotlib = _matplotlib()
 
     from matplotlib.figure import Figure
 
@@ -588,7 +598,7 @@ def make_figure(m: Model, name: str, **options):
 
 def render(m: Model, name: str, fmt: str = "svg", **options) -> bytes:
     """The figure ``name`` as SVG or PNG bytes."""
-    import matplotlib
+    matplotlib = _matplotlib()
 
     fig = make_figure(m, name, **options)
     buffer = io.BytesIO()

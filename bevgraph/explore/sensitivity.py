@@ -375,9 +375,15 @@ def _with_unit(value: Any, unit: str | None) -> str:
 
 
 def _signed(v: Any, digits: int = 6) -> str:
+    """A signed value for people: grouped digits, ``× 10ⁿ`` for the very large and small."""
+    from ..engine.report import fmt_value
+
     if v is None or (isinstance(v, float) and math.isnan(v)):
         return "n/a"
-    return "0" if v == 0 else f"{v:+.{digits}g}"
+    if v == 0:
+        return "0"
+    text = fmt_value(float(f"{v:.{digits}g}"))
+    return text if text.startswith("-") else "+" + text
 
 
 def tornado(frame, out, top: int = 15, title: str = "") -> Any:
