@@ -11,6 +11,7 @@ from pathlib import Path
 import click
 
 from ..engine.cache import default_cache_dir
+from ..engine.errors import InputError
 from ..engine.report import fmt_value
 from ..engine.units import fmt_unit
 from ..explore.recorder import check_writable
@@ -171,6 +172,10 @@ def register(group: click.Group) -> None:
     @click.option("--rail-width", default="40..150mm", show_default=True, help="Rail width bounds.")
     @click.option("--rail-aspect", default="1..5", show_default=True, help="Rail height / width bounds.")
     @click.option("--rail-thickness", default="1..15mm", show_default=True, help="Rail wall thickness bounds.")
+    @click.option("--battery-split", "battery_splits", metavar="SHARES",
+                  help="battery_front_share values to try, each a discrete choice like a motor [default: 0,1 "
+                       "under corrected (the pack away from the driven axle fits), the model's own if --set "
+                       "gives it or under legacy].")
     @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the screening sample.")
     @click.option("--screen", type=click.IntRange(min=2, max=1024), default=16, show_default=True,
                   help="Screening points per combination (rounded up to a power of 2).")
@@ -179,7 +184,7 @@ def register(group: click.Group) -> None:
     @click.option("--out", type=click.Path(dir_okay=False), help="Also write every evaluated design to this CSV.")
     @parallel_options
     def optimize(model, profile, sets, configurations, motors, battery, drive_ratio, rail_width, rail_aspect,
-                 rail_thickness, seed, screen, maxfev, out, workers, scheduler, no_cache):
+                 rail_thickness, battery_splits, seed, screen, maxfev, out, workers, scheduler, no_cache):
         """Maximise profit subject to every requirement check, over configuration, motor, battery,
         drive ratio and rail section."""
         from ..explore.evaluation import Job
@@ -192,8 +197,13 @@ def register(group: click.Group) -> None:
         if out:
             check_writable(Path(out))
         split = lambda items: [v for item in items for v in item.split(",") if v.strip()]  # noqa: E731
+        fixed_share = m.session.origin_of_given("battery_front_share") == "--set"
+        if battery_splits and fixed_share:
+            raise InputError("--set battery_front_share fixes what --battery-split varies; give one of them")
+        if battery_splits is None:
+            battery_splits = "" if fixed_share or m.profile == "legacy" else "0,1"
         space = make_space(m, split(configurations), split(motors) or ["A", "B", "C"], battery, drive_ratio,
-                           rail_width, rail_aspect, rail_thickness)
+                           rail_width, rail_aspect, rail_thickness, split([battery_splits]))
         job = Job.create(model, m.profile, _sets(sets), _cache_dir(no_cache))
         try:
             with _terminate_as_interrupt():
@@ -276,12 +286,14 @@ def _fmt(value, unit) -> str:
 
 
 def _describe(m, row) -> str:
+    share = row.get("battery_front_share")
+    split = f", battery {share:.0%} in front" if isinstance(share, float) and share == share else ""
     return (f"{row['configuration']}, motor {row['motor']}, {_fmt(row['battery_capacity'], m.unit('battery_capacity'))}, "
-            f"drive ratio {row['drive_ratio']:.4g}, rail {row['rail_width']:.4g} x {row['rail_height']:.4g} x "
+            f"drive ratio {row['drive_ratio']:.4g}{split}, rail {row['rail_width']:.4g} x {row['rail_height']:.4g} x "
             f"{row['rail_thickness']:.4g} mm")
 
 
-_DESIGN_COLUMNS = ("configuration", "motor", "battery_capacity", "drive_ratio", "profit", "range", "accel_0_100",
+_DESIGN_COLUMNS = ("configuration", "motor", "battery_capacity", "drive_ratio", "battery_front_share", "profit", "range", "accel_0_100",
                    "top_speed", "cost", "rail_width", "rail_height", "rail_thickness", "mass", "rail_stress", "cg_ratio")
 _SECTION_COLUMNS = ("rail_width", "rail_height", "rail_thickness", "rail_area", "frame_mass", "rail_stress",
                     "rail_deflection", "rail_stress_margin", "rail_deflection_margin")

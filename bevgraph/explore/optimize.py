@@ -1,6 +1,8 @@
 """The optimiser: maximum profit subject to every requirement check of the profile.
 
-Discrete choices (configuration, motor) are enumerated; per combination the continuous
+Discrete choices (configuration, motor, and optionally the battery's front share: a
+front-driven car's drive unit leaves no room for a front pack, a rear-driven one wants it) are
+enumerated; per combination the continuous
 variables are battery capacity and drive ratio, with the rail section sized for each design:
 the section changes the requirements only through the cheap checks it reaches (stress,
 deflection, CG ...), and the profit only through the frame mass, so each design gets the
@@ -51,6 +53,7 @@ class Space:
     battery: tuple[float, float]        # kWh
     drive_ratio: tuple[float, float]
     rail: SearchSpace                   # the grid the section sizing screens, and its bounds
+    battery_splits: tuple[float | None, ...] = (None,)  # battery_front_share choices (None: the model's)
 
     def box(self) -> np.ndarray:
         return np.array([self.battery, self.drive_ratio], dtype=float)
@@ -83,29 +86,36 @@ class _Worker:
         self.evaluator = evaluation.evaluator_for(opt.job)
         self.sections: dict[tuple, Any] = {}
 
-    def section(self, configuration: str, motor: str, battery: float):
-        key = (configuration, motor, battery)
+    def section(self, design: dict[str, Any]):
+        key = tuple(sorted(design.items()))
         if key not in self.sections:
-            self.sections[key] = self._size(configuration, motor, battery)
+            self.sections[key] = self._size(design)
         return self.sections[key]
 
-    def _size(self, configuration: str, motor: str, battery: float):
+    def _size(self, design: dict[str, Any]):
         ev = self.evaluator
         cache = ev.model.session.cache
+        described = [design["configuration"], design["motor"], design["battery_capacity"]]
+        if "battery_front_share" in design:
+            described.append(design["battery_front_share"])
         key = cache_key("explore-section", f"{SIZING_VERSION}:{ev.model.session.code_version}", ev.model.profile,
-                        {"identity": ev.identity, "space": self.opt.space.rail, "design": [configuration, motor, battery]})
+                        {"identity": ev.identity, "space": self.opt.space.rail, "design": described})
         hit, choice = cache.get(key)
         if not hit:
-            ev.apply({"configuration": configuration, "motor": motor, "battery_capacity": battery})
+            ev.apply(design)
             choice = lightest_section(ev.model, self.opt.space.rail, fixed=("drive_ratio",))
             cache.put(key, choice)
         return choice
 
-    def evaluate(self, index: int, configuration: str, motor: str, battery: float, ratio: float) -> dict[str, Any]:
+    def evaluate(self, index: int, configuration: str, motor: str, battery: float, ratio: float,
+                 split: float | None = None) -> dict[str, Any]:
         values = {"configuration": configuration, "motor": motor, "battery_capacity": float(battery),
                   "drive_ratio": float(ratio)}
+        sized = {k: values[k] for k in ("configuration", "motor", "battery_capacity")}
+        if split is not None:
+            values["battery_front_share"] = sized["battery_front_share"] = float(split)
         try:
-            choice = self.section(configuration, motor, float(battery))
+            choice = self.section(sized)
         except BevgraphError as exc:
             return {"design": index, **values, "feasible": False, "failed_check": "", "skipped": True, "error": str(exc)}
         if choice.section is None:
@@ -126,7 +136,8 @@ def _worker(opt: OptJob) -> _Worker:
 def screen_batch(opt: OptJob, batch: list[tuple[int, dict[str, Any]]]) -> list[dict[str, Any]]:
     """Worker task: evaluate the designs of a screening batch."""
     w = _worker(opt)
-    return [w.evaluate(i, d["configuration"], d["motor"], d["battery_capacity"], d["drive_ratio"]) for i, d in batch]
+    return [w.evaluate(i, d["configuration"], d["motor"], d["battery_capacity"], d["drive_ratio"],
+                       d.get("battery_front_share")) for i, d in batch]
 
 
 def refine_batch(opt: OptJob, batch: list[tuple[int, dict[str, Any]]]) -> list[dict[str, Any]]:
@@ -139,11 +150,12 @@ def refine_batch(opt: OptJob, batch: list[tuple[int, dict[str, Any]]]) -> list[d
     box = opt.space.box()
     for index, spec in batch:
         cfg, motor, start, scale = spec["configuration"], spec["motor"], np.asarray(spec["start"]), spec["scale"]
+        split = spec.get("battery_front_share")
         steps: list[dict[str, Any]] = []
 
         def objective(z):
             b, r = box[:, 0] + np.clip(z, 0.0, 1.0) * (box[:, 1] - box[:, 0])
-            row = {**w.evaluate(index, cfg, motor, round(float(b), 9), round(float(r), 9)), "step": len(steps)}
+            row = {**w.evaluate(index, cfg, motor, round(float(b), 9), round(float(r), 9), split), "step": len(steps)}
             steps.append(row)
             return -row["profit"] / scale if row["feasible"] else 1.0
 
@@ -189,10 +201,11 @@ def optimize(model: Model, job: evaluation.Job, space: Space, *, seed: int = 0, 
     started = time.perf_counter()
     job = evaluation.Job(job.model_text, job.model_name, job.profile, job.sets, job.cache_dir, skip_infeasible=True)
     opt = OptJob(job, space, maxfev)
-    combos = [(c, m) for c in space.configurations for m in space.motors]
+    combos = [(c, m, s) for c in space.configurations for m in space.motors for s in space.battery_splits]
     points = screening_points(space, screen, seed)
-    designs = [(i, {"configuration": c, "motor": m, "battery_capacity": float(b), "drive_ratio": float(r)})
-               for i, ((c, m), (b, r)) in enumerate((cm, p) for cm in combos for p in points)]
+    designs = [(i, {"configuration": c, "motor": m, "battery_capacity": float(b), "drive_ratio": float(r),
+                    **({} if s is None else {"battery_front_share": s})})
+               for i, ((c, m, s), (b, r)) in enumerate((cms, p) for cms in combos for p in points)]
     batches = [designs[i:i + len(points)] for i in range(0, len(designs), len(points))]  # one per combination
     rows: list[dict] = []
     with executors.open_executor(workers, scheduler) as executor:
@@ -241,11 +254,14 @@ def _refinement_starts(screened, space: Space) -> list[dict[str, Any]]:
         part = good[good["configuration"] == cfg]
         if part.empty:
             continue
-        top = part.sort_values(["profit", "design"], ascending=[False, True]).drop_duplicates("motor")
+        choices = ["motor", *(["battery_front_share"] if "battery_front_share" in part.columns else [])]
+        top = part.sort_values(["profit", "design"], ascending=[False, True]).drop_duplicates(choices)
         lead = float(top["profit"].iloc[0])
         for _, r in top.iterrows():
             if r["profit"] >= REFINE_WITHIN * lead:
                 starts.append({"configuration": cfg, "motor": r["motor"],
+                               **({"battery_front_share": float(r["battery_front_share"])}
+                                  if "battery_front_share" in choices else {}),
                                "start": (float(r["battery_capacity"]), float(r["drive_ratio"])),
                                "scale": max(abs(float(r["profit"])), 1.0)})
     return starts
@@ -282,8 +298,9 @@ def _legacy_final(opt: OptJob) -> dict[str, Any]:
 
 
 def make_space(model: Model, configurations: Sequence[str], motors: Sequence[str], battery: str, drive_ratio: str,
-               width: str, aspect: str, thickness: str) -> Space:
-    """The space from option texts; every value checked by its input node."""
+               width: str, aspect: str, thickness: str, battery_splits: Sequence[str] = ()) -> Space:
+    """The space from option texts; every value checked by its input node. ``battery_splits``:
+    values of battery_front_share to try as a discrete choice (none: the model's own)."""
     cfg_node, motor_node = model.node("configuration"), model.node("motor")
     cfgs = tuple(dict.fromkeys(cfg_node.parse(c) for c in configurations)) or cfg_node.choices
     mots = tuple(dict.fromkeys(motor_node.parse(m) for m in motors))
@@ -293,7 +310,8 @@ def make_space(model: Model, configurations: Sequence[str], motors: Sequence[str
                  parse_bounds(model, "drive_ratio", drive_ratio, "--drive-ratio"),
                  rail_space(parse_bounds(model, "rail_width", width, "--rail-width"),
                             _plain_bounds(aspect, "--rail-aspect"),
-                            parse_bounds(model, "rail_thickness", thickness, "--rail-thickness")))
+                            parse_bounds(model, "rail_thickness", thickness, "--rail-thickness")),
+                 tuple(dict.fromkeys(model.node("battery_front_share").parse(v) for v in battery_splits)) or (None,))
 
 
 def _plain_bounds(text: str, where: str) -> tuple[float, float]:

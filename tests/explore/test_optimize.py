@@ -112,3 +112,20 @@ def test_optimize_errors_are_one_line(capsys, args, message):
         assert exc.code == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+def test_the_battery_split_is_a_discrete_choice_like_the_motor(tmp_path):
+    """A front-driven car needs its pack at the rear, a rear-driven one in front: with both splits
+    offered, the optimiser finds each layout's feasible design."""
+    m = bevgraph.load(SWEEP, "corrected", cache=False)
+    space = opt.make_space(m, ["FWD2", "RWD2"], ["A", "C"], "30..60kWh", "1.5..3", "40..150mm", "1..5", "1..15mm",
+                           battery_splits=["0", "1"])
+    job = evaluation.Job.create(SWEEP, "corrected", {}, None)
+    res = opt.optimize(m, job, space, seed=0, screen=4, maxfev=6, workers=2)
+    assert set(res.rows["battery_front_share"]) == {0.0, 1.0}
+    assert res.per_configuration["FWD2"]["battery_front_share"] == 0.0
+    assert res.per_configuration["RWD2"]["battery_front_share"] == 1.0
+    for row in res.per_configuration.values():  # each passes every check through the graph
+        design = {k: row[k] for k in (*opt.DESIGN_VARIABLES, "battery_front_share")}
+        fresh = bevgraph.load(SWEEP, "corrected", cache=False, set=design)
+        assert all(fresh.value(c) for c in fresh.checks()) and fresh.value("profit") == row["profit"]
