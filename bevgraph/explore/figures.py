@@ -175,8 +175,10 @@ def draw_drive_cycle(m: Model, fig) -> None:
     motors = int(m.value("motor_count"))
     ax_t.plot(t, tr.motor_torque[lap], color=COLOURS["second"], lw=1.0)
     ax_t.set_ylabel("torque per\nmotor [N·m]")
-    _note(ax_t, f"{motors} motor{'s' if motors > 1 else ''} {m.value('motor')}, each the same torque; "
-                "friction brakes only: the torque is never negative", "upper right")
+    braking = ("negative: regenerative braking" if np.any(tr.motor_torque[lap] < 0)
+               else "friction brakes only: the torque is never negative")
+    _note(ax_t, f"{motors} motor{'s' if motors > 1 else ''} {m.value('motor')}, each the same torque; {braking}",
+          "upper right")
     energy = (tr.energy[lap] - tr.energy[lap][0]) / 3.6e6
     ax_e.plot(t, energy, color=COLOURS["design"], label="drawn from the battery")
     regen = np.cumsum(np.where(tr.power[lap] < 0, -tr.power[lap], 0.0)[:-1] * np.diff(t)) / 3.6e6
@@ -220,9 +222,15 @@ def draw_motor_map(m: Model, fig) -> None:
             label=f"continuous torque ({fraction:.0%} of peak)")
     if run.trace.time.size:
         lap = _first_lap(run.trace, cycle.period)
-        ax.plot(run.trace.motor_speed[lap] * rpm, run.trace.motor_torque[lap], ".", ms=1.6,
-                color=COLOURS["mark"], alpha=0.35, rasterized=True)  # tens of thousands of points
-        ax.plot([], [], "o", ms=4, color=COLOURS["mark"], label=f"operating points, one {cycle.name} lap")
+        speed, torque = run.trace.motor_speed[lap] * rpm, run.trace.motor_torque[lap]
+        driving = torque >= 0
+        ax.plot(speed[driving], torque[driving], ".", ms=1.6, color=COLOURS["mark"], alpha=0.35,
+                rasterized=True)  # tens of thousands of points
+        ax.plot([], [], "o", ms=4, color=COLOURS["mark"], label=f"driving, one {cycle.name} lap")
+        if not driving.all():  # generating, the motor works at |T| on the same map
+            ax.plot(speed[~driving], -torque[~driving], ".", ms=1.6, color=COLOURS["second"], alpha=0.35,
+                    rasterized=True)
+            ax.plot([], [], "o", ms=4, color=COLOURS["second"], label="regenerative braking, at |T|")
     if "continuous_torque_run" in m.graph.nodes:
         check = m.value("continuous_torque_run")
         ok = check.margin >= 0
