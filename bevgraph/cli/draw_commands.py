@@ -24,11 +24,8 @@ def draw(model, profile, sets, no_cache, out, fmt, all_checks):
     Under a profile without a package (legacy) the shapes come from the corrected profile's
     package of the same design, and the figure says so.
     """
-    from ..explore.side_view_drawing import PACKAGE_PROFILE, draw as draw_side_view
+    from ..explore.side_view_drawing import draw as draw_side_view, package_model
 
     m = open_model(model, profile, sets, no_cache)
-    geometry = None
-    if "side_view" not in m.graph.nodes:
-        geometry = open_model(model, PACKAGE_PROFILE, sets, no_cache)
-    path = draw_side_view(m, out, fmt, geometry=geometry, all_checks=all_checks)
+    path = draw_side_view(m, out, fmt, geometry=package_model(m), all_checks=all_checks)
     click.echo(f"wrote {path}")

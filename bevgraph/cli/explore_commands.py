@@ -17,13 +17,6 @@ from ..engine.units import fmt_unit
 from ..explore.recorder import check_writable
 from .options import model_options, no_cache_option, open_model, parse_sets, plural, terminal_width, wrap
 
-_sets = parse_sets
-
-
-def _model(model: str | None, profile: str | None, sets: tuple[str, ...]):
-    return open_model(model, profile, sets)
-
-
 def _cache_dir(no_cache: bool):
     return None if no_cache else default_cache_dir()
 
@@ -76,9 +69,9 @@ def register(group: click.Group) -> None:
         from ..explore.grid import build_axes, grid_size
         from ..explore.sweep import run_sweep
 
-        m = _model(model, profile, sets)
+        m = open_model(model, profile, sets)
         axes = build_axes(m, grids)
-        job = Job.create(model, m.profile, _sets(sets), _cache_dir(no_cache), skip_infeasible)
+        job = Job.create(model, m.profile, parse_sets(sets), _cache_dir(no_cache), skip_infeasible)
         out = Path(out or f"{m.name}-{m.profile}-sweep.csv")
         try:
             with _terminate_as_interrupt():
@@ -132,7 +125,7 @@ def register(group: click.Group) -> None:
         continuous minimum-mass section."""
         from ..explore.rail_sizing import minimum_mass_section, search, space_from_options
 
-        m = _model(model, profile, sets)
+        m = open_model(model, profile, sets)
         if out:
             check_writable(Path(out))  # before the search, not after it
         space = space_from_options(width, aspect, thickness)
@@ -193,18 +186,18 @@ def register(group: click.Group) -> None:
 
         # ranked by the corrected profile's checks unless a profile is asked for: the legacy study
         # computed only five checks, and its 1 s placeholder makes cars that never reach 100 km/h look fast
-        m = _model(model, profile or "corrected", sets)
+        m = open_model(model, profile or "corrected", sets)
         if out:
             check_writable(Path(out))
         split = lambda items: [v for item in items for v in item.split(",") if v.strip()]  # noqa: E731
-        fixed_share = m.session.origin_of_given("battery_front_share") == "--set"
+        fixed_share = "battery_front_share" in m.session.values_from("--set")
         if battery_splits and fixed_share:
             raise InputError("--set battery_front_share fixes what --battery-split varies; give one of them")
         if battery_splits is None:
             battery_splits = "" if fixed_share or m.profile == "legacy" else "0,1"
         space = make_space(m, split(configurations), split(motors) or ["A", "B", "C"], battery, drive_ratio,
                            rail_width, rail_aspect, rail_thickness, split([battery_splits]))
-        job = Job.create(model, m.profile, _sets(sets), _cache_dir(no_cache))
+        job = Job.create(model, m.profile, parse_sets(sets), _cache_dir(no_cache))
         try:
             with _terminate_as_interrupt():
                 res = run_optimize(m, job, space, seed=seed, screen=screen, maxfev=maxfev,

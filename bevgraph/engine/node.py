@@ -147,6 +147,10 @@ class Node:
             return raw
         if isinstance(raw, bool) and self.unit in ("", "1"):
             return raw
+        return self.parse_number(raw)
+
+    def parse_number(self, raw: Any) -> float:
+        """A number in this node's unit from text or a number, range-checked (inputs and pins)."""
         try:
             value = parse_quantity(raw, self.unit)
         except UnitError as exc:

@@ -12,10 +12,10 @@ from typing import Any
 import numpy as np
 
 from .cache import ResultCache, cache_key
-from .errors import BevgraphError, InputError, NodeEvaluationError, UnitError
+from .errors import BevgraphError, InputError, NodeEvaluationError
 from .graph import Graph
 from .node import Node
-from .units import Quantity, parse_quantity, parse_unit
+from .units import Quantity, parse_unit
 
 
 @dataclass
@@ -68,7 +68,7 @@ class Session:
         if node.is_input:
             return canonical, node.parse(raw)
         if node.unit is not None and not isinstance(raw, (bool, np.bool_)):
-            return canonical, self._pin(node, raw)
+            return canonical, node.parse_number(raw)  # a computed node pinned by hand
         if isinstance(raw, str):
             text = raw.strip().lower()
             if text in ("true", "false"):  # a pinned flag
@@ -112,24 +112,10 @@ class Session:
         """The values given from one origin (``--set``, a model file's name ...), by node."""
         return {n: v for n, (v, o) in self._given.items() if o == origin}
 
-    def origin_of_given(self, name: str) -> str | None:
-        """Where a value given to the node came from (``--set``, a model file ...), None if not given."""
-        given = self._given.get(self.graph.resolve(name))
-        return None if given is None else given[1]
-
     def pinned(self, name: str) -> bool:
         """Whether a computed node was set by hand (its formula is bypassed)."""
         canonical = self.graph.resolve(name)
         return canonical in self._given and not self.graph.nodes[canonical].is_input
-
-    @staticmethod
-    def _pin(node: Node, raw: Any) -> float:
-        """A computed node set by hand (its ancestors are then not evaluated)."""
-        try:
-            value = parse_quantity(raw, node.unit)
-        except UnitError as exc:
-            raise UnitError(f"{node.name}: {exc}") from None
-        return node.check_range(value)
 
     def _forget(self, name: str) -> None:
         for n in (name, *self.graph.descendants(name)):

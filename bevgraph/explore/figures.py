@@ -557,14 +557,8 @@ def draw_side_view(m: Model, fig) -> None:
     in the corrected package's shapes, as ``bevgraph draw`` does."""
     from . import side_view_drawing
 
-    geometry = None
-    if "side_view" not in m.graph.nodes:
-        from ..api import load
-
-        geometry = load(m.spec.path, side_view_drawing.PACKAGE_PROFILE, cache=m.session.cache,
-                        set=m.session.values_from("--set"))
     fig.set_layout_engine("none")  # the drawing places its own axes, true to scale
-    side_view_drawing.fill(m, fig, geometry=geometry)
+    side_view_drawing.fill(m, fig, geometry=side_view_drawing.package_model(m))
 
 
 FIGURES["side-view"] = FigureSpec("side-view", "Side view", "the package drawing, true to scale", draw_side_view,

@@ -144,7 +144,7 @@ def build_axes(model: Model, options: Iterable[str] = ()) -> list[Axis]:
                              f"give its values in one --grid")
         from_grid[axis.name] = name
         axes[axis.name] = axis
-    fixed = [n for n in axes if model.session.origin_of_given(n) == "--set"]
+    fixed = [n for n in axes if n in model.session.values_from("--set")]
     if fixed:
         raise InputError(f"--set {fixed[0]} fixes a swept input; drop the --set or the --grid/[sweep] entry of {fixed[0]}")
     if not axes:

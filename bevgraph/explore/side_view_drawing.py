@@ -125,6 +125,16 @@ SIZE = (15, 8.2)  # [in] the drawing's figure size
 PACKAGE_PROFILE = "corrected"  # the profile whose nodes build the side-view package
 
 
+def package_model(model: Model) -> Model | None:
+    """The model the shapes come from: None when ``model``'s profile has the package, else the
+    same design (file and --set values) under PACKAGE_PROFILE, sharing its result cache."""
+    if "side_view" in model.graph.nodes:
+        return None
+    from ..api import load
+
+    return load(model.spec.path, PACKAGE_PROFILE, cache=model.session.cache, set=model.session.values_from("--set"))
+
+
 def fill(model: Model, fig, geometry: Model | None = None, all_checks: bool = False) -> None:
     """Draw the side view of ``model`` into the matplotlib Figure ``fig`` (``bevgraph draw``
     and the report's side-view figure)."""
