@@ -158,7 +158,7 @@ def _count(n: float, what: str) -> str:
               "inverter_box_length": "m", "inverter_box_height": "m", "gearbox_low_length": "m",
               "gearbox_high_length": "m", "gearbox_low_height": "m", "gearbox_high_height": "m",
               "gearbox_flange_distance": "m", "differential_box": "m", "driveline_cg_height": "m"},
-      eq="per driven axle: motor circle 300 mm from the axle on H156, gearbox input on the motor axis, "
+      eq="per driven axle: motor circle d_motor from the axle on H156, gearbox input on the motor axis, "
          "differential at the wheel centre, inverters flat on top over the axle")
 def drive_units(front_axle_motors, rear_axle_motors, front_motor_position, rear_motor_position, front_axle_position,
                 rear_axle_position, ground_clearance, motor_diameter, inverter_box_length, inverter_box_height,
@@ -306,7 +306,7 @@ def battery_clearance(side_view, min_battery_clearance):
 
 
 battery_clearance_margin = binding_margin(
-    "battery_clearance", "mm", "min_{battery, occupant} distance − 100 mm",
+    "battery_clearance", "mm", "min_{battery, occupant} distance − d_min",
     requires("battery_clearance_ok", ">= 0", "Batteries at least 100 mm from every occupant."),
     "Battery-to-occupant distance beyond the 100 mm minimum (the binding pair is its child).")
 
@@ -360,7 +360,7 @@ packaging_margin = binding_margin(
 
 
 @node(None, profile="corrected", inputs={"min_vision_up": "deg", "min_vision_down": "deg"},
-      eq="min(atan(Δz/Δx) to the header − 15°, min over hood points of the downward angle − 6°)")
+      eq="min(atan(Δz/Δx) to the header − α_up,min, min over hood points of the downward angle − α_down,min)")
 def vision(body_outline, seated_occupants, min_vision_up, min_vision_down):
     """The driver's vision cone against the windshield header (up) and the hood and cowl (down)."""
     ex, ez = seated_occupants[0].eye
@@ -379,7 +379,7 @@ def vision(body_outline, seated_occupants, min_vision_up, min_vision_down):
 
 
 vision_margin = binding_margin(
-    "vision", "deg", "min(α_up − 15°, α_down − 6°)",
+    "vision", "deg", "min(α_up − α_up,min, α_down − α_down,min)",
     requires("vision_ok", ">= 0", "The driver sees at least 15° up and 6° down past the body."),
     "Vision-cone angle to spare (the binding body point is its child).")
 
@@ -398,7 +398,7 @@ def head_room(body_outline, seated_occupants, min_head_room_front, min_head_room
 
 
 head_room_margin = binding_margin(
-    "head_room", "mm", "min(H61 − 975, H61-2 − 950)",
+    "head_room", "mm", "min(H61 − H61_min, H61-2 − H61-2_min)",
     requires("head_room_ok", ">= 0", "Effective head room at least 975 mm front and 950 mm rear."),
     "Head room to spare in the tighter row (the row and its H61 are the child).")
 
