@@ -707,10 +707,9 @@ def cycle_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: f
     distance, energy = float(tr.distance[-1]), float(tr.energy[-1])
     charging = np.minimum(tr.power, 0.0)
     regenerated = -float(np.trapezoid(charging, tr.time))
-    reference = np.interp(np.fmod(tr.time, cycle.period), cycle.time, cycle.speed)
     return CycleRun(tr, out.stop_reason, distance=distance, battery_energy=energy,
                     energy_per_km=energy / 3.6 / distance if distance > 0 else math.inf,
-                    regenerated=regenerated, speed_error=float(np.max(np.abs(tr.speed - reference))))
+                    regenerated=regenerated, speed_error=tracking_error(tr, cycle))
 
 
 def slope_check(vehicle: Vehicle, motor: MotorMap, *, grade: float = 0.12, speed: float = 30 / 3.6,
