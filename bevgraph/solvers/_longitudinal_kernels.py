@@ -29,34 +29,43 @@ from numba import njit
  MU, BRAKE_GAIN, DRIVE_GAIN, WHEEL_RADIUS, RATIO, MOTOR_COUNT, OMEGA_MAX, FRONT_ON, REAR_ON,
  V_CUT, KP, KI, V_REF, V_MARK, V_STOP, E_USEFUL, USE_DRIVER, USE_CYCLE, CORRECTED, BATTERY_STOP,
  F0, F1, BRAKE_TOTAL, BRAKE_DRIVEN_SHARE, REGEN_FRACTION, REGEN_GAIN, MOTORS_PER_AXLE, AUX_POWER,
- BATTERY_EFFICIENCY, N_PARAMS) = range(40)
+ BATTERY_EFFICIENCY, STOP_ON_REPEAT, CYCLE_SCALE, N_PARAMS) = range(42)
+
+# ---- the motor tuple: (peak speeds, peak torques, map speeds, map torques, efficiency table,
+# scales), scales[SCALE_*] = (N-1) / span of each breakpoint grid (see _locate)
+SCALE_PEAK_SPEED, SCALE_MAP_SPEED, SCALE_MAP_TORQUE = range(3)
 
 # ---- state vector s: the continuous states, the memories and the bookkeeping of the run
+# (SEEN_*: the state Brent's cycle search compares with, and its counters; PERIOD: the result)
 (V, I, X, E, A_DEL, V_MAX, T_MARK, T_MARK_INTERP, V_PREV, X_PREV, E_PREV, X_END, T_END,
- N_STATE) = range(14)
+ SEEN_V, SEEN_I, SEEN_A, SEEN_POWER, SEEN_STEPS, PERIOD, N_STATE) = range(20)
 
 # ---- log rows (one column per major step)
 (LOG_T, LOG_V, LOG_A, LOG_OMEGA, LOG_TORQUE, LOG_ETA, LOG_POWER, LOG_E, LOG_X, N_LOG) = range(10)
 
 # ---- return codes of run_segment
-SEGMENT_END, BATTERY_EMPTY, STOP_TIME, SPEED_REACHED, NON_FINITE = range(5)
+SEGMENT_END, BATTERY_EMPTY, STOP_TIME, SPEED_REACHED, NON_FINITE, REPEATS = range(6)
 
 # ode3 tableau, written as Simulink's rt_ODE3 applies it (h * B[i][j])
 _B10, _B21, _B30, _B31, _B32 = 1.0 / 2.0, 3.0 / 4.0, 2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0
+# No reference counting: nothing here allocates, and the arrays passed down the hot loop would
+# otherwise cost two atomic operations each per call (half the run time, measured).
+_JIT = dict(cache=True, error_model="numpy", _nrt=False)
 _REGIME_PASSES = 8  # bound on the regime updates of the instant load transfer
 _EVENT_ITERATIONS = 60  # regula falsi iterations locating the arrival at the cut-off speed
 
 
-@njit(cache=True, error_model="numpy")
-def _locate(bp, x):
-    """Prelookup with clipping (L §4.2): index and fraction; (N-2, 1) at or above the last point."""
+@njit(**_JIT)
+def _locate(bp, x, scale):
+    """Prelookup with clipping (L §4.2): index and fraction; (N-2, 1) at or above the last point
+    (and for NaN). scale = (N-1) / (bp[-1] - bp[0]) places the first guess, then a walk: O(1) on
+    the (near-)uniform grids of maps and cycles, with no division for the guess."""
     n = bp.size
     if x <= bp[0]:
         return 0, 0.0
-    if x >= bp[n - 1]:
+    if not x < bp[n - 1]:
         return n - 2, 1.0
-    # guess from the mean spacing, then walk: O(1) on the (near-)uniform grids of maps and cycles
-    i = min(int((x - bp[0]) * (n - 1) / (bp[n - 1] - bp[0])), n - 2)
+    i = min(int((x - bp[0]) * scale), n - 2)
     while bp[i] > x:
         i -= 1
     while bp[i + 1] <= x:
@@ -64,40 +73,43 @@ def _locate(bp, x):
     return i, (x - bp[i]) / (bp[i + 1] - bp[i])
 
 
-@njit(cache=True, error_model="numpy")
-def peak_torque(peak_speed, peak_torque_, omega, omega_max):
+@njit(**_JIT)
+def peak_torque(motor, omega, omega_max):
     """Available torque [N*m]: the peak curve with end values held, exactly 0 above omega_max."""
+    peak_w, peak_t, scales = motor[0], motor[1], motor[5]
     if not -omega >= -omega_max:  # the legacy switch compares -omega with -omega_max
         return 0.0
-    if omega >= peak_speed[peak_speed.size - 1]:
-        return peak_torque_[peak_torque_.size - 1]
-    i, f = _locate(peak_speed, omega)
-    return (peak_torque_[i + 1] - peak_torque_[i]) * f + peak_torque_[i]
+    if omega >= peak_w[peak_w.size - 1]:
+        return peak_t[peak_t.size - 1]
+    i, f = _locate(peak_w, omega, scales[SCALE_PEAK_SPEED])
+    return (peak_t[i + 1] - peak_t[i]) * f + peak_t[i]
 
 
-@njit(cache=True, error_model="numpy")
-def efficiency(map_torque, map_speed, table, torque, omega):
-    """Bilinear lookup of table[torque, speed], both inputs clipped to the grid (L §4.2)."""
-    i, fi = _locate(map_torque, torque)
-    j, fj = _locate(map_speed, omega)
+@njit(**_JIT)
+def efficiency(motor, torque, omega):
+    """Bilinear lookup of the efficiency table[torque, speed], both inputs clipped to the grid (L §4.2)."""
+    map_w, map_t, table, scales = motor[2], motor[3], motor[4], motor[5]
+    i, fi = _locate(map_t, torque, scales[SCALE_MAP_TORQUE])
+    j, fj = _locate(map_w, omega, scales[SCALE_MAP_SPEED])
     lo = (table[i + 1, j] - table[i, j]) * fi + table[i, j]
     hi = (table[i + 1, j + 1] - table[i, j + 1]) * fi + table[i, j + 1]
     return (hi - lo) * fj + lo
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def _reference(p, cyc_t, cyc_v, t):
     """Driver reference speed [m/s]: constant, or the cycle at t mod period, first value held."""
     if p[USE_CYCLE] == 0.0:
         return p[V_REF]
-    tau = np.fmod(t, cyc_t[cyc_t.size - 1])
+    period = cyc_t[cyc_t.size - 1]
+    tau = t if t < period else np.fmod(t, period)  # the same for 0 <= t < period: fmod is exact
     if tau < cyc_t[0]:
         return cyc_v[0]
-    i, f = _locate(cyc_t, tau)
+    i, f = _locate(cyc_t, tau, p[CYCLE_SCALE])
     return (cyc_v[i + 1] - cyc_v[i]) * f + cyc_v[i]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def normal_loads(p, a_load):
     """Front and rear normal loads [N] at acceleration a_load (L §4.3)."""
     fz1 = (p[MG_COS_B] - p[MG_SIN_H] - p[M_H] * a_load) / p[WHEELBASE]
@@ -105,7 +117,7 @@ def normal_loads(p, a_load):
     return fz1, fz2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def _acceleration(p, d1, d2, a_load, moving, drag):
     """Vehicle acceleration [m/s^2] with the normal loads of acceleration a_load (L §4.4-4.5)."""
     fz1, fz2 = normal_loads(p, a_load)
@@ -115,13 +127,13 @@ def _acceleration(p, d1, d2, a_load, moving, drag):
     return (f1 + f2 - roll - drag - p[GRADE_FORCE]) * p[MASS_EFF_INV]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def _regime(force, limit):
     """+1 / -1 where the traction limit clips the axle force, 0 where it passes."""
     return 1.0 if force > limit else (-1.0 if force < -limit else 0.0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def _instant_acceleration(p, d1, d2, moving, drag, guess):
     """Solve a = acceleration(a), the loads following the current acceleration (C 9).
 
@@ -146,7 +158,7 @@ def _instant_acceleration(p, d1, d2, moving, drag, guess):
     return a
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def drive_for_force(target, limit_front, limit_rear, front_on, rear_on):
     """Smallest drive force per driven axle [N] whose traction-clipped sum is target.
 
@@ -161,7 +173,7 @@ def drive_for_force(target, limit_front, limit_rear, front_on, rear_on):
     return min(target, limit_front if front_on else limit_rear)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def _brake_split(p, demand, a_guess):
     """Brake force on the front and rear axle [N] (>= 0) for the pedal's total demand [N].
 
@@ -179,7 +191,7 @@ def _brake_split(p, demand, a_guess):
     return (driven, other) if p[FRONT_ON] != 0.0 else (other, driven)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def _regenerate(p, motor, omega, b1, b2, a):
     """Regenerative braking: (torque per motor [N*m] (< 0, the mean over the driven axles),
     efficiency [-], electrical power of all motors [W] (< 0: charging)).
@@ -188,9 +200,8 @@ def _regenerate(p, motor, omega, b1, b2, a):
     demand, clipped at mu * Fz at acceleration a), within the peak torque at the motor speed;
     the friction brakes take the rest. Generating, a motor delivers omega * |T| * eta.
     """
-    peak_w, peak_t, map_w, map_t, table = motor
     fz1, fz2 = normal_loads(p, a)
-    available = peak_torque(peak_w, peak_t, omega, p[OMEGA_MAX])
+    available = peak_torque(motor, omega, p[OMEGA_MAX])
     total_torque, power, axles = 0.0, 0.0, 0.0
     for on, demand, fz in ((p[FRONT_ON], b1, fz1), (p[REAR_ON], b2, fz2)):
         if on == 0.0:
@@ -198,16 +209,16 @@ def _regenerate(p, motor, omega, b1, b2, a):
         transmitted = min(demand, p[MU] * max(fz, 0.0))
         t = min(p[REGEN_FRACTION] * transmitted / p[REGEN_GAIN], available)
         if t > 0.0:
-            eta = max(efficiency(map_t, map_w, table, t, omega), 0.0)
+            eta = max(efficiency(motor, t, omega), 0.0)
             power -= p[MOTORS_PER_AXLE] * omega * t * eta
             total_torque += t
         axles += 1.0
     torque = -total_torque / axles
-    eta = efficiency(map_t, map_w, table, -torque, omega) if torque != 0.0 else 0.0
+    eta = efficiency(motor, -torque, omega) if torque != 0.0 else 0.0
     return torque, eta, power
 
 
-@njit(cache=True, error_model="numpy")
+@njit(inline="always", **_JIT)
 def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
@@ -216,7 +227,6 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     (corrected). P: the motors' electrical power (legacy), the cells' power (corrected). governed: the corrected
     cut-off limit may act (False while locating the arrival at v_cut).
     """
-    peak_w, peak_t, map_w, map_t, table = motor
     corrected = p[CORRECTED] != 0.0
     v = v_state if v_state > 0.0 else 0.0  # limited integrator: a state <= 0 reads as 0
     at_limit = corrected and governed and v_state >= p[V_CUT]
@@ -233,7 +243,7 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
         if corrected and (u >= 1.0 or u <= -1.0):
             di = 0.0  # C 10: no integration while the pedal command is saturated
     omega = p[OMEGA_MAX] if at_limit else v / p[WHEEL_RADIUS] * p[RATIO]
-    torque = acc * peak_torque(peak_w, peak_t, omega, p[OMEGA_MAX])
+    torque = acc * peak_torque(motor, omega, p[OMEGA_MAX])
     drive = torque * p[DRIVE_GAIN]
     drag = p[DRAG] * v * v
     if corrected:
@@ -261,7 +271,7 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     if corrected and brk < 0.0 and p[REGEN_FRACTION] > 0.0 and v > 0.0:
         torque, eta, power = _regenerate(p, motor, omega, b1, b2, a)
     else:
-        eta = efficiency(map_t, map_w, table, torque, omega)
+        eta = efficiency(motor, torque, omega)
         # zero torque draws no power, whatever the map says there (motor C has eta < 0 at T = 0)
         power = p[MOTOR_COUNT] * omega * torque / eta if torque != 0.0 else 0.0
     if corrected:  # the battery's side: auxiliaries, then the charge/discharge efficiency
@@ -272,50 +282,41 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     return v, a, dv, di, power, omega, torque, eta
 
 
-@njit(cache=True, error_model="numpy")
-def _step(p, motor, cyc_t, cyc_v, t, y, dt, a_del, governed, w, y_out):
-    """One Bogacki-Shampine step of size dt from (t, y) into y_out (L §2); w: scratch (4, 4).
+@njit(**_JIT)
+def _step(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, dt, a_del, governed):
+    """One Bogacki-Shampine step of size dt from (t; v0, i0, x0, e0) (L §2).
 
-    Returns the outputs v, a, omega, T, eta, P at (t, y) (stage 0, the major-step outputs).
-    One evaluate call site: the plant is compiled once (LLVM inlines it where it pays; numba's
-    own inline="always" cost 14 s of compile time for no run-time gain).
+    Returns the new state (v, I, x, E) and the outputs v, a, omega, T, eta, P at the start of
+    the step (stage 0, the major-step outputs). The states live in registers; evaluate is
+    inlined here, its one call site per stage.
     """
-    f, yst = w[:3], w[3]
-    out = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    ts = t
-    yst[:] = y
-    for stage in range(3):
-        if stage > 0:
-            c = _B10 if stage == 1 else _B21
-            ts = t + dt * c
-            hb = dt * c
-            for n in range(4):
-                yst[n] = y[n] + f[stage - 1, n] * hb
-        v, a, f[stage, 0], f[stage, 1], f[stage, 3], omega, torque, eta = evaluate(
-            p, motor, cyc_t, cyc_v, ts, yst[0], yst[1], a_del, governed)
-        f[stage, 2] = v
-        if stage == 0:
-            out = (v, a, omega, torque, eta, f[0, 3])
+    v, a, dv0, di0, pw0, omega, torque, eta = evaluate(p, motor, cyc_t, cyc_v, t, v0, i0, a_del, governed)
+    hb = dt * _B10
+    vs1, _, dv1, di1, pw1, _, _, _ = evaluate(p, motor, cyc_t, cyc_v, t + hb, v0 + dv0 * hb, i0 + di0 * hb,
+                                              a_del, governed)
+    hb = dt * _B21
+    vs2, _, dv2, di2, pw2, _, _, _ = evaluate(p, motor, cyc_t, cyc_v, t + hb, v0 + dv1 * hb, i0 + di1 * hb,
+                                              a_del, governed)
     hb0, hb1, hb2 = dt * _B30, dt * _B31, dt * _B32
-    for n in range(4):
-        y_out[n] = y[n] + (f[0, n] * hb0 + f[1, n] * hb1 + f[2, n] * hb2)
-    return out
+    return (v0 + (dv0 * hb0 + dv1 * hb1 + dv2 * hb2), i0 + (di0 * hb0 + di1 * hb1 + di2 * hb2),
+            x0 + (v * hb0 + vs1 * hb1 + vs2 * hb2), e0 + (pw0 * hb0 + pw1 * hb1 + pw2 * hb2),
+            v, a, omega, torque, eta, pw0)
 
 
-@njit(cache=True, error_model="numpy")
-def _arrive(p, motor, cyc_t, cyc_v, t, y, h, a_del, w, y_out, v_end):
-    """Corrected step from (t, y) below v_cut whose free step ends at v_end >= v_cut.
+@njit(**_JIT)
+def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
+    """Corrected step from (t; v0 ...) below v_cut whose free step ends at v_end >= v_cut.
 
     Locates the arrival at v_cut (Illinois regula falsi on the sub-step length) and finishes
-    the step held at the limit, so the switch costs no O(h) error (C 9).
+    the step held at the limit, so the switch costs no O(h) error (C 9). Returns the new state.
     """
     v_cut = p[V_CUT]
-    y_evt = np.empty(4)
-    lo, g_lo, hi, g_hi, tau, side = 0.0, y[0] - v_cut, h, v_end - v_cut, h, 0
+    lo, g_lo, hi, g_hi, tau, side = 0.0, v0 - v_cut, h, v_end - v_cut, h, 0
+    i_evt, x_evt, e_evt = i0, x0, e0
     for _ in range(_EVENT_ITERATIONS):
         tau = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
-        _step(p, motor, cyc_t, cyc_v, t, y, tau, a_del, False, w, y_evt)
-        g = y_evt[0] - v_cut
+        v_evt, i_evt, x_evt, e_evt = _step(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, tau, a_del, False)[:4]
+        g = v_evt - v_cut
         if abs(g) <= 1e-13 * v_cut or hi - lo <= 1e-13 * h:
             break
         if g < 0.0:
@@ -328,22 +329,23 @@ def _arrive(p, motor, cyc_t, cyc_v, t, y, h, a_del, w, y_out, v_end):
             if side == 1:
                 g_lo *= 0.5
             side = 1
-    y_evt[0] = v_cut
-    _step(p, motor, cyc_t, cyc_v, t + tau, y_evt, h - tau, a_del, True, w, y_out)
+    return _step(p, motor, cyc_t, cyc_v, t + tau, v_cut, i_evt, x_evt, e_evt, h - tau, a_del, True)[:4]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(**_JIT)
 def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
     """Run major steps k_first .. k_first+n_steps-1 (L §2 order), logging each into log[:, j].
 
     s holds the state at step k_first and is left at the state of the next step to run.
     Returns (steps logged, code): SEGMENT_END, or why the run ended at the last logged step.
+    With p[STOP_ON_REPEAT] (autonomous runs only: no cycle), the run also ends with REPEATS
+    at the first major step whose fed-back state (v, I, a_del) equals, bit for bit, that of an
+    earlier step (Brent's cycle search); s[PERIOD] is then the distance in steps. From there
+    the run repeats itself exactly, so no later step brings a new maximum or mark.
     """
     h = p[H]
     corrected = p[CORRECTED] != 0.0
-    y = np.empty(4)
-    y_new = np.empty(4)
-    w = np.empty((4, 4))
+    watch = p[STOP_ON_REPEAT] != 0.0
     for j in range(n_steps):
         k = k_first + j
         t = k * h
@@ -351,37 +353,47 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
             s[V] = 0.0  # limited integrator: reset the state at the major step
         elif corrected and s[V] > p[V_CUT]:
             s[V] = p[V_CUT]
-        y[0], y[1], y[2], y[3] = s[V], s[I], s[X], s[E]
+        v0, i0, x0, e0 = s[V], s[I], s[X], s[E]
         a_del = s[A_DEL]
         # ode3 to t_{k+1}, computed up front (discarded if the run ends at step k); the Unit
         # Delay keeps a_{k-1} through the minor stages (L §2)
-        below_limit = corrected and y[0] < p[V_CUT]
-        v, a, omega, torque, eta, power = _step(p, motor, cyc_t, cyc_v, t, y, h, a_del, not below_limit, w, y_new)
-        if below_limit and y_new[0] >= p[V_CUT]:
-            _arrive(p, motor, cyc_t, cyc_v, t, y, h, a_del, w, y_new, y_new[0])
+        below_limit = corrected and v0 < p[V_CUT]
+        v1, i1, x1, e1, v, a, omega, torque, eta, power = _step(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h,
+                                                                a_del, not below_limit)
+        if below_limit and v1 >= p[V_CUT]:
+            v1, i1, x1, e1 = _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v1)
         log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v, a
         log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega, torque, eta
-        log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j] = power, y[3], y[2]
+        log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j] = power, e0, x0
         # discrete updates: running maximum, first major step at/above the mark (L §5)
         s[V_MAX] = max(s[V_MAX], v)
         if math.isnan(s[T_MARK]) and v >= p[V_MARK]:
             s[T_MARK] = t
             s[T_MARK_INTERP] = t - h * (v - p[V_MARK]) / (v - s[V_PREV])
         code = SEGMENT_END
-        if not (math.isfinite(y[0]) and math.isfinite(y[1]) and math.isfinite(y[3])):
+        if not (math.isfinite(v0) and math.isfinite(i0) and math.isfinite(e0)):
             code = NON_FINITE
-        elif p[BATTERY_STOP] != 0.0 and p[E_USEFUL] - y[3] <= 0.0:
+        elif p[BATTERY_STOP] != 0.0 and p[E_USEFUL] - e0 <= 0.0:
             code = BATTERY_EMPTY  # first major step with remaining <= 0 (L §6)
-            frac = (p[E_USEFUL] - s[E_PREV]) / (y[3] - s[E_PREV]) if y[3] > s[E_PREV] else 1.0
-            s[X_END] = s[X_PREV] + frac * (y[2] - s[X_PREV])
+            frac = (p[E_USEFUL] - s[E_PREV]) / (e0 - s[E_PREV]) if e0 > s[E_PREV] else 1.0
+            s[X_END] = s[X_PREV] + frac * (x0 - s[X_PREV])
             s[T_END] = t - h * (1.0 - frac)
         elif v >= p[V_STOP]:
             code = SPEED_REACHED
         elif k >= k_stop:
             code = STOP_TIME
-        s[V_PREV], s[X_PREV], s[E_PREV] = v, y[2], y[3]
+        elif watch:
+            if v0 == s[SEEN_V] and i0 == s[SEEN_I] and a_del == s[SEEN_A]:
+                code = REPEATS
+                s[PERIOD] = s[SEEN_STEPS]
+            elif s[SEEN_STEPS] == s[SEEN_POWER]:  # Brent: look again from here, twice as long
+                s[SEEN_V], s[SEEN_I], s[SEEN_A] = v0, i0, a_del
+                s[SEEN_POWER] *= 2.0
+                s[SEEN_STEPS] = 0.0
+            s[SEEN_STEPS] += 1.0
+        s[V_PREV], s[X_PREV], s[E_PREV] = v, x0, e0
         s[A_DEL] = a
         if code != SEGMENT_END:
             return j + 1, code
-        s[V], s[I], s[X], s[E] = y_new[0], y_new[1], y_new[2], y_new[3]
+        s[V], s[I], s[X], s[E] = v1, i1, x1, e1
     return n_steps, SEGMENT_END

@@ -377,8 +377,19 @@ def cutoff_speed(vehicle: Vehicle, motor: MotorMap) -> float:
     return motor.max_speed * vehicle.tyre_radius / vehicle.drive_ratio
 
 
+def _grid_scale(breakpoints: np.ndarray) -> float:
+    """(N-1) / span of a strictly increasing grid: the kernels' first guess of an index."""
+    return (breakpoints.size - 1) / (breakpoints[-1] - breakpoints[0])
+
+
 def _motor_arrays(motor: MotorMap):
-    return (motor.peak_speed, motor.peak_torque, motor.map_speed, motor.map_torque, motor.efficiency)
+    """The kernels' motor tuple (see _longitudinal_kernels)."""
+    scales = np.empty(3)
+    scales[_k.SCALE_PEAK_SPEED] = _grid_scale(motor.peak_speed)
+    scales[_k.SCALE_MAP_SPEED] = _grid_scale(motor.map_speed)
+    scales[_k.SCALE_MAP_TORQUE] = _grid_scale(motor.map_torque)
+    return (motor.peak_speed, motor.peak_torque, motor.map_speed, motor.map_torque, motor.efficiency,
+            *_readonly(scales))
 
 
 def _readonly(*arrays):
@@ -456,6 +467,8 @@ def _stop_step(stop_time: float, time_step: float) -> int:
 def _initial_state() -> np.ndarray:
     s = np.zeros(_k.N_STATE)
     s[_k.T_MARK] = s[_k.T_MARK_INTERP] = math.nan
+    s[_k.SEEN_V] = s[_k.SEEN_I] = s[_k.SEEN_A] = math.nan  # nothing seen yet
+    s[_k.SEEN_POWER] = 1.0
     return s
 
 
@@ -486,6 +499,7 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
         raise SimulationError(f"max_steps must be >= 1, got {max_steps!r}")
     motor_arrays = _motor_arrays(motor)
     cyc_t, cyc_v = (cycle.time, cycle.speed) if cycle is not None else _NO_CYCLE
+    p[_k.CYCLE_SCALE] = _grid_scale(cyc_t)
     s = _initial_state()
     chunk = lap_steps or _CHUNK
     k, simulated, logs = 0, 0, []
@@ -730,7 +744,7 @@ def slope_check(vehicle: Vehicle, motor: MotorMap, *, grade: float = 0.12, speed
     traction = mu * (fz_front * front + fz_rear * rear)
     torque = _k.drive_for_force(required, mu * fz_front, mu * fz_rear, front, rear) / p[_k.DRIVE_GAIN]
     omega = speed / vehicle.tyre_radius * vehicle.drive_ratio
-    limit = continuous_fraction * _k.peak_torque(motor.peak_speed, motor.peak_torque, omega, motor.max_speed)
+    limit = continuous_fraction * _k.peak_torque(_motor_arrays(motor), omega, motor.max_speed)
     return SlopeCheck(required_force=required, traction_limit=traction, traction_margin=traction - required,
                       required_torque=torque, torque_limit=limit, torque_margin=limit - torque)
 
@@ -763,5 +777,5 @@ def continuous_torque_check(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle
     time, torque, speed = tr.time[lap], tr.motor_torque[lap], tr.motor_speed[lap]
     rms_torque = math.sqrt(np.trapezoid(torque**2, time) / cycle.period)
     rms_speed = math.sqrt(np.trapezoid(speed**2, time) / cycle.period)
-    limit = continuous_fraction * _k.peak_torque(motor.peak_speed, motor.peak_torque, rms_speed, motor.max_speed)
+    limit = continuous_fraction * _k.peak_torque(_motor_arrays(motor), rms_speed, motor.max_speed)
     return TorqueCheck(tr, rms_torque=rms_torque, rms_speed=rms_speed, torque_limit=limit, margin=limit - rms_torque)
