@@ -118,6 +118,7 @@ def draw_acceleration(m: Model, fig) -> None:
     t_end = tr.time[settled[0]] * 1.4 if settled.size else tr.time[-1]
     if math.isfinite(t100):
         t_end = max(t_end, 1.3 * t100)
+    t_end = min(t_end, tr.time[-1])  # a run that ends when its state repeats stops early
     show = tr.time <= t_end
     ax_v, ax_a = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
     ax_v.plot(tr.time[show], speed[show], color=COLOURS["design"], label="speed")

@@ -36,9 +36,10 @@ from numba import njit
 SCALE_PEAK_SPEED, SCALE_MAP_SPEED, SCALE_MAP_TORQUE = range(3)
 
 # ---- state vector s: the continuous states, the memories and the bookkeeping of the run
-# (SEEN_*: the state Brent's cycle search compares with, and its counters; PERIOD: the result)
+# (the repeat watch: LAST_* the fed-back state of the previous step, SEEN_* the one Brent's
+# cycle search compares with and its counters, PERIOD the result)
 (V, I, X, E, A_DEL, V_MAX, T_MARK, T_MARK_INTERP, V_PREV, X_PREV, E_PREV, X_END, T_END,
- SEEN_V, SEEN_I, SEEN_A, SEEN_POWER, SEEN_STEPS, PERIOD, N_STATE) = range(20)
+ LAST_V, LAST_I, LAST_A, SEEN_V, SEEN_I, SEEN_A, SEEN_POWER, SEEN_STEPS, PERIOD, N_STATE) = range(23)
 
 # ---- log rows (one column per major step)
 (LOG_T, LOG_V, LOG_A, LOG_OMEGA, LOG_TORQUE, LOG_ETA, LOG_POWER, LOG_E, LOG_X, N_LOG) = range(10)
@@ -339,9 +340,10 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
     s holds the state at step k_first and is left at the state of the next step to run.
     Returns (steps logged, code): SEGMENT_END, or why the run ended at the last logged step.
     With p[STOP_ON_REPEAT] (autonomous runs only: no cycle), the run also ends with REPEATS
-    at the first major step whose fed-back state (v, I, a_del) equals, bit for bit, that of an
-    earlier step (Brent's cycle search); s[PERIOD] is then the distance in steps. From there
-    the run repeats itself exactly, so no later step brings a new maximum or mark.
+    at the first major step whose fed-back state (v, I, a_del) equals, bit for bit, that of the
+    previous step or of an earlier one (Brent's cycle search); s[PERIOD] is then the distance
+    in steps. From there on the run repeats itself exactly: no later step brings a new maximum
+    or mark, and step k + n has the outputs of step k - PERIOD + (n mod PERIOD).
     """
     h = p[H]
     corrected = p[CORRECTED] != 0.0
@@ -383,14 +385,16 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
         elif k >= k_stop:
             code = STOP_TIME
         elif watch:
-            if v0 == s[SEEN_V] and i0 == s[SEEN_I] and a_del == s[SEEN_A]:
-                code = REPEATS
-                s[PERIOD] = s[SEEN_STEPS]
+            if v0 == s[LAST_V] and i0 == s[LAST_I] and a_del == s[LAST_A]:
+                code, s[PERIOD] = REPEATS, 1.0  # a fixed point, found at once
+            elif v0 == s[SEEN_V] and i0 == s[SEEN_I] and a_del == s[SEEN_A]:
+                code, s[PERIOD] = REPEATS, s[SEEN_STEPS]
             elif s[SEEN_STEPS] == s[SEEN_POWER]:  # Brent: look again from here, twice as long
                 s[SEEN_V], s[SEEN_I], s[SEEN_A] = v0, i0, a_del
                 s[SEEN_POWER] *= 2.0
                 s[SEEN_STEPS] = 0.0
             s[SEEN_STEPS] += 1.0
+            s[LAST_V], s[LAST_I], s[LAST_A] = v0, i0, a_del
         s[V_PREV], s[X_PREV], s[E_PREV] = v, x0, e0
         s[A_DEL] = a
         if code != SEGMENT_END:

@@ -89,7 +89,8 @@ CORRECTED_TIME_STEP = 0.02  # [s] fine fixed step of the corrected runs (C 9)
 MAX_STEPS = 5_000_000  # simulated major steps per run before it is cut off as unfinished
 _CHUNK = 1 << 14  # steps per kernel call where no lap structure is needed
 _REPEAT_TOL = 1e-11  # relative match of (v, I, a_del) at consecutive lap boundaries
-_STOP_REASONS = {_k.BATTERY_EMPTY: "battery", _k.STOP_TIME: "stop_time", _k.SPEED_REACHED: "speed_reached"}
+_STOP_REASONS = {_k.BATTERY_EMPTY: "battery", _k.STOP_TIME: "stop_time", _k.SPEED_REACHED: "speed_reached",
+                 _k.REPEATS: "repeats"}
 _STEP_LIMIT = -1
 
 
@@ -238,7 +239,7 @@ class Trace:
 @dataclass(frozen=True, eq=False)
 class _Run:
     trace: Trace
-    stop_reason: str  # "battery", "stop_time", "speed_reached", "unreachable" or "step_limit"
+    stop_reason: str  # "battery", "stop_time", "speed_reached", "repeats", "unreachable" or "step_limit"
 
     @property
     def finished(self) -> bool:
@@ -467,7 +468,8 @@ def _stop_step(stop_time: float, time_step: float) -> int:
 def _initial_state() -> np.ndarray:
     s = np.zeros(_k.N_STATE)
     s[_k.T_MARK] = s[_k.T_MARK_INTERP] = math.nan
-    s[_k.SEEN_V] = s[_k.SEEN_I] = s[_k.SEEN_A] = math.nan  # nothing seen yet
+    s[_k.LAST_V] = s[_k.LAST_I] = s[_k.LAST_A] = math.nan  # nothing seen yet
+    s[_k.SEEN_V] = s[_k.SEEN_I] = s[_k.SEEN_A] = math.nan
     s[_k.SEEN_POWER] = 1.0
     return s
 
@@ -610,9 +612,15 @@ def _lap_steps(cycle: DriveCycle, time_step: float) -> int | None:
 # ------------------------------------------------------------------ legacy profile
 
 def legacy_max_run(vehicle: Vehicle, motor: MotorMap, time_step: float, *, stop_time: float = 10_000.0,
-                   max_steps: int = MAX_STEPS) -> MaxRun:
-    """The `max` model (L §5): full throttle, stop at the battery or stop_time [s]."""
+                   max_steps: int = MAX_STEPS, early_exit: bool = True) -> MaxRun:
+    """The `max` model (L §5): full throttle, stop at the battery or stop_time [s].
+
+    early_exit: end the run as soon as its state repeats (stop_reason "repeats"): the rest of
+    the full run repeats those steps exactly, so the top speed and the 0-100 mark are the full
+    run's, and the trace ends there. False simulates to the stop (the reference).
+    """
     p = _params(vehicle, motor, time_step)
+    p[_k.STOP_ON_REPEAT] = float(early_exit)
     out = _simulate(p, motor, None, _stop_step(stop_time, time_step), max_steps)
     t_mark = out.state[_k.T_MARK]
     return MaxRun(out.trace, out.stop_reason, top_speed=float(out.state[_k.V_MAX]),
@@ -631,13 +639,39 @@ def legacy_range_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_
 
 def legacy_slope_run(vehicle: Vehicle, motor: MotorMap, time_step: float, *, grade: float = 0.12,
                      speed: float = 30 / 3.6, stop_time: float = 1000.0, tolerance: float = 1e-3,
-                     max_steps: int = MAX_STEPS) -> SlopeRun:
+                     max_steps: int = MAX_STEPS, early_exit: bool = True) -> SlopeRun:
     """The `slope` model (L §7): PI at a constant speed [m/s] on grade (rise/run) until stop_time [s];
-    passes when |v - v_ref| < tolerance [m/s] at the last logged step."""
+    passes when |v - v_ref| < tolerance [m/s] at the last logged step.
+
+    early_exit: once the state repeats (usually the PI's fixed point) and the battery cannot run
+    out before stop_time, the speed at the last step is read off the repeating steps (exact;
+    stop_reason "repeats", the trace ends there). False simulates to the stop (the reference).
+    """
     p = _params(vehicle, motor, time_step, grade=grade, driver=True, v_ref=speed)
-    out = _simulate(p, motor, None, _stop_step(stop_time, time_step), max_steps)
-    error = float(out.trace.speed[-1] - speed)
+    p[_k.STOP_ON_REPEAT] = float(early_exit)
+    k_stop = _stop_step(stop_time, time_step)
+    out = _simulate(p, motor, None, k_stop, max_steps)
+    last = -1
+    if out.code == _k.REPEATS:
+        last = _step_like(out, k_stop, p[_k.E_USEFUL])
+        if last is None:  # the battery might run out first: the full run decides
+            p[_k.STOP_ON_REPEAT] = 0.0
+            out, last = _simulate(p, motor, None, k_stop, max_steps), -1
+    error = float(out.trace.speed[last] - speed)
     return SlopeRun(out.trace, out.stop_reason, error=error, passed=abs(error) < tolerance)
+
+
+def _step_like(out: _Outcome, k_stop: int, e_useful: float) -> int | None:
+    """Trace index of the step whose outputs step k_stop repeats, for a run that ended on a
+    repeat (k: its last step, the state of k - PERIOD again); None when the battery could run
+    out before k_stop (a bound on the energy drawn by the repeating steps: it does not)."""
+    k, period = out.trace.time.size - 1, int(out.state[_k.PERIOD])
+    energy = out.trace.energy[k - period:]
+    rise = max(0.0, float(np.max(np.diff(energy)))) if period > 0 else 0.0
+    slack = 4.0 * np.spacing(e_useful)  # rounding of each of the later additions, generously
+    if energy[-1] + (k_stop - k) * (rise + slack) >= e_useful:
+        return None
+    return k - period + (k_stop - k) % period
 
 
 def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate) -> RangeRun:

@@ -54,13 +54,29 @@ def test_legacy_final_design_golden(final_legacy):
     max_run, rng, slope = final_legacy
     assert max_run.top_speed * 3.6 == pytest.approx(341.980649, rel=1e-6)  # published 341.98 km/h
     assert max_run.accel_0_100 == pytest.approx(6.15, abs=1e-9)  # t_k of a major step
-    assert max_run.stop_reason == "battery" and max_run.stop_time == pytest.approx(297.9, abs=1e-9)
+    assert max_run.stop_reason == "battery"  # the cut-off chatter does not repeat in 298 s
     assert rng.range / 1000 == pytest.approx(162.616438, rel=1e-6)  # published 162.62 km
     assert rng.stop_reason == "battery" and rng.finished
     assert rng.lap_energy / KWH == pytest.approx(2.98943, rel=1e-6)
     assert rng.lap_distance / 1000 == pytest.approx(12.8127, rel=1e-5)
-    assert slope.passed and slope.stop_reason == "stop_time" and slope.stop_time == pytest.approx(1000.0)
+    assert slope.passed and slope.stop_reason == "repeats" and slope.stop_time < 1000.0
     assert abs(slope.error) < 1e-12  # ~2e-15 m/s
+
+
+def test_early_exits_give_the_full_runs_values(motors, final_legacy):
+    """A run that ends when its state repeats has the outputs of the run to its stop, exactly:
+    the PI driver's fixed point on the grade; the cut-off chatter of a car that cannot reach
+    100 km/h (a cycle of many steps), found long before its 10 000 s stop."""
+    veh = design()
+    full_slope = legacy_slope_run(veh, motors["A"], 0.05, early_exit=False)
+    slope = final_legacy[2]
+    assert full_slope.stop_reason == "stop_time" and full_slope.stop_time == pytest.approx(1000.0)
+    assert slope.error == full_slope.error and slope.trace.time.size < full_slope.trace.time.size
+    slow_car = design(configuration="FWD1", drive_ratio=10.0)
+    fast = legacy_max_run(slow_car, motors["B"], 0.1)
+    full = legacy_max_run(slow_car, motors["B"], 0.1, early_exit=False)
+    assert fast.stop_reason == "repeats" and fast.stop_time < 2000.0 and full.stop_reason == "stop_time"
+    assert (fast.top_speed, fast.accel_0_100) == (full.top_speed, full.accel_0_100)
 
 
 @pytest.mark.parametrize("time_step, top_kmh, accel, range_km", [(0.1, 341.9972, 6.20, 162.6103),
@@ -154,7 +170,7 @@ def test_never_reaches_100_and_cutoff_limited(motors):
     veh = design(configuration="FWD1", drive_ratio=10.0)
     v_cut = cutoff_speed(veh, motors["B"])
     legacy = legacy_max_run(veh, motors["B"], 0.1)
-    assert legacy.accel_0_100 == 1.0 and legacy.stop_reason == "stop_time"
+    assert legacy.accel_0_100 == 1.0 and legacy.stop_reason == "repeats"
     assert v_cut < legacy.top_speed < v_cut * 1.02
     corrected = top_speed(design(configuration="FWD1", drive_ratio=10.0, legacy=False), motors["B"])
     assert corrected.speed == v_cut and corrected.limited_by == "cut-off"
