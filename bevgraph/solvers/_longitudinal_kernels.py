@@ -37,9 +37,11 @@ SCALE_PEAK_SPEED, SCALE_MAP_SPEED, SCALE_MAP_TORQUE = range(3)
 
 # ---- state vector s: the continuous states, the memories and the bookkeeping of the run
 # (the repeat watch: LAST_* the fed-back state of the previous step, SEEN_* the one Brent's
-# cycle search compares with and its counters, PERIOD the result)
+# cycle search compares with and its counters, PERIOD the result; SPEED_ERROR: the largest
+# |v - v_cycle| at the major steps so far)
 (V, I, X, E, A_DEL, V_MAX, T_MARK, T_MARK_INTERP, V_PREV, X_PREV, E_PREV, X_END, T_END,
- LAST_V, LAST_I, LAST_A, SEEN_V, SEEN_I, SEEN_A, SEEN_POWER, SEEN_STEPS, PERIOD, N_STATE) = range(23)
+ LAST_V, LAST_I, LAST_A, SEEN_V, SEEN_I, SEEN_A, SEEN_POWER, SEEN_STEPS, PERIOD, SPEED_ERROR,
+ N_STATE) = range(24)
 
 # ---- log rows (one column per major step)
 (LOG_T, LOG_V, LOG_A, LOG_OMEGA, LOG_TORQUE, LOG_ETA, LOG_POWER, LOG_E, LOG_X, N_LOG) = range(10)
@@ -57,21 +59,63 @@ _EVENT_ITERATIONS = 60  # regula falsi iterations locating the arrival at the cu
 
 
 @njit(**_JIT)
+def _bracket(bp, x, scale):
+    """Index i with bp[i] <= x < bp[i+1], for bp[0] < x < bp[-1]. scale = (N-1) / (bp[-1] - bp[0])
+    places the first guess, then a walk: O(1) on the (near-)uniform grids of maps and cycles,
+    and no division."""
+    i = min(int((x - bp[0]) * scale), bp.size - 2)
+    while bp[i] > x:
+        i -= 1
+    while bp[i + 1] <= x:
+        i += 1
+    return i
+
+
+@njit(**_JIT)
 def _locate(bp, x, scale):
     """Prelookup with clipping (L §4.2): index and fraction; (N-2, 1) at or above the last point
-    (and for NaN). scale = (N-1) / (bp[-1] - bp[0]) places the first guess, then a walk: O(1) on
-    the (near-)uniform grids of maps and cycles, with no division for the guess."""
+    (and for NaN)."""
     n = bp.size
     if x <= bp[0]:
         return 0, 0.0
     if not x < bp[n - 1]:
         return n - 2, 1.0
-    i = min(int((x - bp[0]) * scale), n - 2)
-    while bp[i] > x:
-        i -= 1
-    while bp[i + 1] <= x:
-        i += 1
+    i = _bracket(bp, x, scale)
     return i, (x - bp[i]) / (bp[i + 1] - bp[i])
+
+
+@njit(**_JIT)
+def _cycle_time(cyc_t, t):
+    """Time into the lap [s]: t mod period (the same for 0 <= t < period: fmod is exact)."""
+    period = cyc_t[cyc_t.size - 1]
+    return t if t < period else np.fmod(t, period)
+
+
+@njit(**_JIT)
+def cycle_speed(cyc_t, cyc_v, scale, t):
+    """The cycle's speed at time t [s] of a repeated run, as ``np.interp(np.fmod(t, period),
+    time, speed)`` computes it, to the last bit (its slope form; first and last values held):
+    what the tracking error compares the car with, here and for a replayed lap."""
+    tau = _cycle_time(cyc_t, t)
+    n = cyc_t.size
+    if tau <= cyc_t[0]:
+        return cyc_v[0]
+    if not tau < cyc_t[n - 1]:
+        return cyc_v[n - 1]
+    j = _bracket(cyc_t, tau, scale)
+    if cyc_t[j] == tau:
+        return cyc_v[j]
+    slope = (cyc_v[j + 1] - cyc_v[j]) / (cyc_t[j + 1] - cyc_t[j])
+    return slope * (tau - cyc_t[j]) + cyc_v[j]
+
+
+@njit(**_JIT)
+def speed_error(cyc_t, cyc_v, scale, time, speed):
+    """Largest |v - v_cycle| over logged steps (time [s], speed [m/s]) of a repeated run."""
+    worst = 0.0
+    for j in range(time.size):
+        worst = max(worst, abs(speed[j] - cycle_speed(cyc_t, cyc_v, scale, time[j])))
+    return worst
 
 
 @njit(**_JIT)
@@ -102,8 +146,7 @@ def _reference(p, cyc_t, cyc_v, t):
     """Driver reference speed [m/s]: constant, or the cycle at t mod period, first value held."""
     if p[USE_CYCLE] == 0.0:
         return p[V_REF]
-    period = cyc_t[cyc_t.size - 1]
-    tau = t if t < period else np.fmod(t, period)  # the same for 0 <= t < period: fmod is exact
+    tau = _cycle_time(cyc_t, t)
     if tau < cyc_t[0]:
         return cyc_v[0]
     i, f = _locate(cyc_t, tau, p[CYCLE_SCALE])
@@ -367,8 +410,11 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
         log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v, a
         log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega, torque, eta
         log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j] = power, e0, x0
-        # discrete updates: running maximum, first major step at/above the mark (L §5)
+        # discrete updates: running maximum, first major step at/above the mark (L §5), how far
+        # the car is off its cycle
         s[V_MAX] = max(s[V_MAX], v)
+        if p[USE_CYCLE] != 0.0:
+            s[SPEED_ERROR] = max(s[SPEED_ERROR], abs(v - cycle_speed(cyc_t, cyc_v, p[CYCLE_SCALE], t)))
         if math.isnan(s[T_MARK]) and v >= p[V_MARK]:
             s[T_MARK] = t
             s[T_MARK_INTERP] = t - h * (v - p[V_MARK]) / (v - s[V_PREV])

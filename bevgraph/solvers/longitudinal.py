@@ -62,12 +62,21 @@ added in one jump (energy and distance of the repeated lap), which reproduces th
 lap shifted in time, energy and distance: it is replayed from that lap's log instead of being
 simulated again (the stop step and the interpolated end located on the shifted log), unless the
 run would not end within it (then it is simulated). A run whose state does not repeat (a legacy
-car winding up its integrator) is simulated in full. The trace then holds the simulated laps and
-the replayed last lap; the skipped laps are a gap in its time.
+car winding up its integrator) is simulated in full. A range run's trace is its first lap (what
+figures read); the kernel keeps the run's largest speed error itself, and the laps after the
+first are logged into one reused buffer.
+
+Autonomous runs (no cycle: the legacy max and slope runs) end as soon as the state that feeds
+back (v, I, a_del) repeats that of an earlier major step bit for bit (a fixed point or a cycle,
+found by Brent's search in the kernel): every later step repeats one already simulated, so the
+top speed and the 0-100 mark are those of the full run, and the slope run's last speed is read
+off the repeating steps (unless the battery could run out before the stop time; then the run
+is simulated in full). ``early_exit=False`` gives the full runs, the reference.
 """
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -81,7 +90,7 @@ __all__ = [
     "Vehicle", "Trace", "MaxRun", "AccelRun", "RangeRun", "CycleRun", "SlopeRun", "TopSpeed", "SlopeCheck",
     "TorqueCheck", "SimulationError", "legacy_max_run", "legacy_range_run", "legacy_slope_run",
     "top_speed", "accel_run", "range_run", "cycle_run", "slope_check", "continuous_torque_check",
-    "cutoff_speed", "check_road_load", "tracking_error", "CORRECTED_TIME_STEP", "MAX_STEPS",
+    "cutoff_speed", "check_road_load", "CORRECTED_TIME_STEP", "MAX_STEPS",
 ]
 
 KMH_100 = 100.0 / 3.6  # [m/s]
@@ -279,11 +288,14 @@ class RangeRun(_Run):
     and lap_distance [m] of the repeating lap (nan if the state never repeated);
     laps_skipped: whole laps added by the periodicity jump (0 = fully simulated); laps_replayed:
     1 when the last lap was replayed from the log of the repeated lap instead of simulated, else
-    0; end_time: when the run ended [s] (corrected: interpolated). The trace holds the simulated
-    laps and the replayed last lap, not the skipped laps.
+    0; end_time: when the run ended [s] (corrected: interpolated); speed_error: the largest
+    |v - v_cycle| over every simulated and replayed step [m/s] (how well the car followed the
+    cycle); end_speed: the speed at the last step [m/s]. The trace holds the first lap from rest
+    and the step at its end (what the figures and the continuous-torque check read), not the
+    whole run.
     """
 
-    UNITS: ClassVar[dict[str, str]] = {'range': 'm', 'energy_used': 'J', 'energy_per_km': 'Wh/km', 'lap_energy': 'J', 'lap_distance': 'm', 'end_time': 's'}  # of the fields, for people (explain)
+    UNITS: ClassVar[dict[str, str]] = {'range': 'm', 'energy_used': 'J', 'energy_per_km': 'Wh/km', 'lap_energy': 'J', 'lap_distance': 'm', 'end_time': 's', 'speed_error': 'm/s', 'end_speed': 'm/s'}  # of the fields, for people (explain)
 
     range: float
     energy_used: float
@@ -292,6 +304,8 @@ class RangeRun(_Run):
     lap_distance: float
     laps_skipped: int
     end_time: float
+    speed_error: float
+    end_speed: float
     laps_replayed: int = 0
 
 
@@ -479,6 +493,8 @@ class _Outcome:
     state: np.ndarray
     trace: Trace
     code: int
+    end: np.ndarray | None = None  # log column of the last step of the run
+    speed_error: float = math.nan  # largest |v - v_cycle| over the run's steps [m/s] (with a cycle)
     lap_energy: float = math.nan
     lap_distance: float = math.nan
     laps_skipped: int = 0
@@ -489,13 +505,28 @@ class _Outcome:
         return _STOP_REASONS.get(self.code, "step_limit")
 
 
-def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | None = None) -> _Outcome:
+_scratch = threading.local()
+
+
+def _scratch_log(n: int) -> np.ndarray:
+    """A log buffer of n steps that this thread reuses: for the laps whose trace is not kept (a
+    fresh buffer of megabytes per lap cost as much as simulating it, in page faults)."""
+    buffer = getattr(_scratch, "log", None)
+    if buffer is None or buffer.shape[1] < n:
+        buffer = _scratch.log = np.empty((_k.N_LOG, n))
+    return buffer[:, :n]
+
+
+def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | None = None,
+              jump: bool = True, keep: int | None = None) -> _Outcome:
     """Run the kernel in chunks from rest until it ends, the stop step or the step budget.
 
-    With lap_steps, chunks are laps, and once the boundary state (v, I, a_del) repeats, the
-    whole laps that remain before the stop are added at once (energy and distance of the
-    repeated lap); the run then ends on the replay of the repeated lap (``_replay_lap``) or, if
-    it does not end within that lap, continues step by step from the repeated state.
+    With lap_steps, chunks are laps, and (with jump) once the boundary state (v, I, a_del)
+    repeats, the whole laps that remain before the stop are added at once (energy and distance
+    of the repeated lap); the run then ends on the replay of the repeated lap (``_replay_lap``)
+    or, if it does not end within that lap, continues step by step from the repeated state.
+    keep: how many steps from the start the trace keeps (None: all); the rest of the run is
+    summarised in the outcome (state, end, speed_error).
     """
     if max_steps < 1:
         raise SimulationError(f"max_steps must be >= 1, got {max_steps!r}")
@@ -504,34 +535,44 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     p[_k.CYCLE_SCALE] = _grid_scale(cyc_t)
     s = _initial_state()
     chunk = lap_steps or _CHUNK
-    k, simulated, logs = 0, 0, []
+    k, simulated, kept, head = 0, 0, 0, []
     out = _Outcome(s, None, _STEP_LIMIT)
-    previous = None
+    previous = log = None
     while simulated < max_steps:
         n = min(chunk, max_steps - simulated)
-        log = np.empty((_k.N_LOG, n))
+        keeping = keep is None or kept < keep
+        log = np.empty((_k.N_LOG, n)) if keeping else _scratch_log(n)
         done, out.code = _k.run_segment(p, motor_arrays, cyc_t, cyc_v, s, k, n, k_stop, log)
-        logs.append(log[:, :done])
+        log = log[:, :done]
+        if keeping:
+            head.append(log)
+            kept += done
         k += done
         simulated += done
         if out.code != _k.SEGMENT_END:
             break
-        if lap_steps and math.isnan(out.lap_energy):
+        if lap_steps and jump and math.isnan(out.lap_energy):
             if previous is not None and _repeats(previous, s):
                 out.lap_energy, out.lap_distance = s[_k.E] - previous[_k.E], s[_k.X] - previous[_k.X]
                 k = _skip_laps(p, s, k, out, lap_steps, k_stop)
-                if logs[-1].shape[1] == lap_steps:
-                    replay, code = _replay_lap(p, s, k, logs[-1], k_stop, max_steps - simulated)
+                if log.shape[1] == lap_steps:
+                    replay, code = _replay_lap(p, s, k, log, k_stop, max_steps - simulated)
                     if replay is not None:
-                        logs.append(replay)
+                        log = replay
+                        if keep is None:
+                            head.append(replay)
+                        s[_k.SPEED_ERROR] = max(s[_k.SPEED_ERROR], _k.speed_error(
+                            cyc_t, cyc_v, p[_k.CYCLE_SCALE], replay[_k.LOG_T], replay[_k.LOG_V]))
                         out.code, out.laps_replayed = code, 1
                         break
             previous = s.copy()
     else:
         out.code = _STEP_LIMIT
     if out.code == _k.NON_FINITE:
-        raise SimulationError(f"longitudinal run went non-finite at t = {logs[-1][_k.LOG_T, -1]:.6g} s")
-    out.trace = Trace.from_log(np.concatenate(logs, axis=1))
+        raise SimulationError(f"longitudinal run went non-finite at t = {log[_k.LOG_T, -1]:.6g} s")
+    out.end = log[:, -1].copy()
+    out.speed_error = float(s[_k.SPEED_ERROR]) if cycle is not None else math.nan
+    out.trace = Trace.from_log(np.concatenate(head, axis=1)[:, :keep])
     return out
 
 
@@ -628,13 +669,16 @@ def legacy_max_run(vehicle: Vehicle, motor: MotorMap, time_step: float, *, stop_
 
 
 def legacy_range_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: float, *,
-                     stop_time: float = 5e7, periodic: bool = True, max_steps: int = MAX_STEPS) -> RangeRun:
+                     stop_time: float = 5e7, periodic: bool = True, max_steps: int = MAX_STEPS,
+                     full_trace: bool = False) -> RangeRun:
     """The `range` model (L §6): distance at the first major step with no useful energy left.
 
-    periodic=False simulates every lap (the brute-force reference of the lap jump).
+    periodic=False simulates every lap (the brute-force reference of the lap jump). full_trace:
+    the trace holds every simulated and replayed step, not only the first lap.
     """
     p = _params(vehicle, motor, time_step, driver=True, cycle=True)
-    return _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate=False)
+    return _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate=False,
+                  full_trace=full_trace)
 
 
 def legacy_slope_run(vehicle: Vehicle, motor: MotorMap, time_step: float, *, grade: float = 0.12,
@@ -674,18 +718,21 @@ def _step_like(out: _Outcome, k_stop: int, e_useful: float) -> int | None:
     return k - period + (k_stop - k) % period
 
 
-def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate) -> RangeRun:
-    lap_steps = _lap_steps(cycle, time_step) if periodic else None
-    out = _simulate(p, motor, cycle, _stop_step(stop_time, time_step), max_steps, lap_steps)
+def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate, full_trace) -> RangeRun:
+    lap_steps = _lap_steps(cycle, time_step)
+    first_lap = (lap_steps or math.ceil(cycle.period / time_step)) + 1  # and the step at its end
+    out = _simulate(p, motor, cycle, _stop_step(stop_time, time_step), max_steps, lap_steps, jump=periodic,
+                    keep=None if full_trace else first_lap)
     if interpolate and out.code == _k.BATTERY_EMPTY:
         distance, end_time, energy = out.state[_k.X_END], out.state[_k.T_END], p[_k.E_USEFUL]
     else:
-        distance, end_time, energy = out.trace.distance[-1], out.trace.time[-1], out.trace.energy[-1]
+        distance, end_time, energy = out.end[_k.LOG_X], out.end[_k.LOG_T], out.end[_k.LOG_E]
     per_km = energy / 3.6 / distance if distance > 0 else math.inf  # J/m -> Wh/km
     return RangeRun(out.trace, out.stop_reason, range=float(distance), energy_used=float(energy),
                     energy_per_km=float(per_km), lap_energy=float(out.lap_energy),
                     lap_distance=float(out.lap_distance), laps_skipped=out.laps_skipped,
-                    end_time=float(end_time), laps_replayed=out.laps_replayed)
+                    end_time=float(end_time), speed_error=out.speed_error, end_speed=float(out.end[_k.LOG_V]),
+                    laps_replayed=out.laps_replayed)
 
 
 # ------------------------------------------------------------------ corrected profile
@@ -737,12 +784,14 @@ def accel_run(vehicle: Vehicle, motor: MotorMap, time_step: float = CORRECTED_TI
 
 
 def range_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: float = CORRECTED_TIME_STEP, *,
-              stop_time: float = 5e7, periodic: bool = True, max_steps: int = MAX_STEPS) -> RangeRun:
+              stop_time: float = 5e7, periodic: bool = True, max_steps: int = MAX_STEPS,
+              full_trace: bool = False) -> RangeRun:
     """Distance at which the useful energy is used over repeated laps (C 10), interpolated
     between major steps; corrected plant (PI driver with anti-windup, instant weight transfer,
-    cut-off as a speed limit)."""
+    cut-off as a speed limit). periodic, full_trace: as legacy_range_run."""
     p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True)
-    return _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate=True)
+    return _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate=True,
+                  full_trace=full_trace)
 
 
 def cycle_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: float = CORRECTED_TIME_STEP, *,
@@ -757,7 +806,7 @@ def cycle_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: f
     regenerated = -float(np.trapezoid(charging, tr.time))
     return CycleRun(tr, out.stop_reason, distance=distance, battery_energy=energy,
                     energy_per_km=energy / 3.6 / distance if distance > 0 else math.inf,
-                    regenerated=regenerated, speed_error=tracking_error(tr, cycle))
+                    regenerated=regenerated, speed_error=out.speed_error)
 
 
 def slope_check(vehicle: Vehicle, motor: MotorMap, *, grade: float = 0.12, speed: float = 30 / 3.6,
@@ -781,16 +830,6 @@ def slope_check(vehicle: Vehicle, motor: MotorMap, *, grade: float = 0.12, speed
     limit = continuous_fraction * _k.peak_torque(_motor_arrays(motor), omega, motor.max_speed)
     return SlopeCheck(required_force=required, traction_limit=traction, traction_margin=traction - required,
                       required_torque=torque, torque_limit=limit, torque_margin=limit - torque)
-
-
-def tracking_error(trace: Trace, cycle: DriveCycle) -> float:
-    """Largest |v - v_ref| [m/s] over the logged steps of a run on ``cycle``, v_ref being what
-    the driver follows: the cycle at t mod period, the first value held before its first time
-    stamp (as the kernels' reference). NaN for an empty trace."""
-    if trace.time.size == 0:
-        return math.nan
-    reference = np.interp(np.fmod(trace.time, cycle.period), cycle.time, cycle.speed)
-    return float(np.max(np.abs(trace.speed - reference)))
 
 
 def continuous_torque_check(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle,

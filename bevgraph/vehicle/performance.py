@@ -175,10 +175,10 @@ def range(range_run):
     return range_run.range / 1000
 
 
-@node("km/h", eq="max |v − v_cycle| over the range run's logged steps", role="performance")
-def cycle_tracking_error(range_run, cycle):
+@node("km/h", eq="max |v − v_cycle| over every major step of the range run", role="performance")
+def cycle_tracking_error(range_run):
     """Largest deviation from the drive cycle's speed in the range run (both profiles report it)."""
-    return sim.tracking_error(range_run.trace, cycle) * 3.6
+    return range_run.speed_error * 3.6
 
 
 @node("km/h", profile="corrected", inputs={"cycle_tracking_tolerance": "km/h", "cycle_tracking_error": "km/h"},

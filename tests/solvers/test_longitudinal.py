@@ -96,11 +96,18 @@ def test_legacy_insensitive_to_cg_height_digits(motors, us06, final_legacy):
     assert legacy_range_run(veh, motors["A"], us06, 0.05).range == pytest.approx(final_legacy[1].range, rel=1e-9)
 
 
-def test_legacy_stop_rules(final_legacy):
+def test_legacy_stop_rules(motors, us06, final_legacy):
     max_run, rng, _ = final_legacy
+    full = legacy_range_run(design(), motors["A"], us06, 0.05, full_trace=True)
     useful = 0.95 * 40 * KWH
-    for run in (max_run, rng):  # the first major step with no useful energy left
+    for run in (max_run, full):  # the first major step with no useful energy left
         assert run.trace.energy[-2] < useful <= run.trace.energy[-1]
+    # the run without its whole trace: the same numbers, the first lap and the step at its end
+    assert (rng.range, rng.energy_used, rng.speed_error, rng.end_speed) == (
+        full.range, full.energy_used, full.speed_error, full.trace.speed[-1])
+    lap = round(us06.period / 0.05)
+    assert rng.trace.time.size == lap + 1 and rng.trace.time[-1] == us06.period
+    np.testing.assert_array_equal(rng.trace.energy, full.trace.energy[:lap + 1])
     # top speed = largest logged speed; 0-100 = first logged step at/above 100 km/h
     assert max_run.top_speed == max_run.trace.speed.max()
     first = np.argmax(max_run.trace.speed >= 100 / 3.6)
@@ -110,7 +117,7 @@ def test_legacy_stop_rules(final_legacy):
 def test_legacy_range_energy_conservation(motors, us06):
     """Integrated electrical power equals the energy drawn (full run, no lap jump)."""
     veh = design(battery_kwh=10.0)
-    rng = legacy_range_run(veh, motors["A"], us06, 0.05, periodic=False)
+    rng = legacy_range_run(veh, motors["A"], us06, 0.05, periodic=False, full_trace=True)
     tr = rng.trace
     assert rng.laps_skipped == 0 and np.all(tr.power >= 0) and np.all(np.diff(tr.energy) >= 0)
     assert np.trapezoid(tr.power, tr.time) == pytest.approx(tr.energy[-1], rel=2e-3)
@@ -136,7 +143,7 @@ def test_legacy_lap_jump_matches_full_run(motors, us06, label, motor, kwargs, ti
     assert fast.end_time == pytest.approx(full.end_time, abs=1e-9)
     if "winds up" in label:  # I never repeats: simulated in full, at the cut-off speed for good
         assert fast.laps_skipped == 0 and math.isnan(fast.lap_energy)
-        assert fast.trace.speed[-1] == pytest.approx(cutoff_speed(veh, motors[motor]), rel=2e-2)
+        assert fast.end_speed == pytest.approx(cutoff_speed(veh, motors[motor]), rel=2e-2)
     else:
         assert fast.laps_skipped > 0
         assert fast.lap_distance == pytest.approx(us06.distance, rel=1e-9)  # integral of e over a lap is 0

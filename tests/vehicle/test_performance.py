@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import bevgraph
+from bevgraph.solvers import longitudinal as sim
 
 
 def model(profile, path="models/aue881_sweep.toml", **values):
@@ -59,7 +60,14 @@ def test_awd_splits_the_drive_over_both_axles():
 @pytest.mark.parametrize("profile", ["legacy", "corrected"])
 def test_range_run_conserves_energy(profile):
     """Integrated electrical power over the simulated laps plus the skipped whole laps = energy used."""
-    run = model(profile, "models/aue881_final.toml").value("range_run")
+    m = model(profile, "models/aue881_final.toml")
+    plant = m.value("longitudinal_plant" if profile == "legacy" else "corrected_plant")
+    if profile == "legacy":
+        run = sim.legacy_range_run(plant, m.value("traction_motor"), m.value("cycle"), m.value("time_step"),
+                                   full_trace=True)
+    else:
+        run = sim.range_run(plant, m.value("traction_motor"), m.value("cycle"), full_trace=True)
+    assert run.range == m.value("range_run").range  # the node's run, with its whole trace
     tr = run.trace
     dt = np.diff(tr.time)
     step = dt.min()
