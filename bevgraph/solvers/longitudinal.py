@@ -97,7 +97,12 @@ KMH_100 = 100.0 / 3.6  # [m/s]
 CORRECTED_TIME_STEP = 0.02  # [s] fine fixed step of the corrected runs (C 9)
 MAX_STEPS = 5_000_000  # simulated major steps per run before it is cut off as unfinished
 _CHUNK = 1 << 14  # steps per kernel call where no lap structure is needed
-_REPEAT_TOL = 1e-11  # relative match of (v, I, a_del) at consecutive lap boundaries
+_REPEAT_TOL = 1e-11  # relative match of (v, I, a_del) at consecutive lap boundaries (legacy)
+# Corrected: many cars never repeat to 1e-11 (arrival and traction switches flip a rounding's
+# worth, laps alternate at ~1e-9) and ran three to thirty laps for it; at 1e-6 every design of
+# the study's sweep repeats within four laps, and its ranges moved by at most 0.0022 % (the
+# solver's tolerance is 0.01 %).
+_REPEAT_TOL_CORRECTED = 1e-6
 _STOP_REASONS = {_k.BATTERY_EMPTY: "battery", _k.STOP_TIME: "stop_time", _k.SPEED_REACHED: "speed_reached",
                  _k.REPEATS: "repeats"}
 _STEP_LIMIT = -1
@@ -538,6 +543,7 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     k, simulated, kept, head = 0, 0, 0, []
     out = _Outcome(s, None, _STEP_LIMIT)
     previous = log = None
+    tolerance = _REPEAT_TOL_CORRECTED if p[_k.CORRECTED] else _REPEAT_TOL
     while simulated < max_steps:
         n = min(chunk, max_steps - simulated)
         keeping = keep is None or kept < keep
@@ -552,7 +558,7 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
         if out.code != _k.SEGMENT_END:
             break
         if lap_steps and jump and math.isnan(out.lap_energy):
-            if previous is not None and _repeats(previous, s):
+            if previous is not None and _repeats(previous, s, tolerance):
                 out.lap_energy, out.lap_distance = s[_k.E] - previous[_k.E], s[_k.X] - previous[_k.X]
                 k = _skip_laps(p, s, k, out, lap_steps, k_stop)
                 if log.shape[1] == lap_steps:
@@ -576,9 +582,9 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     return out
 
 
-def _repeats(a: np.ndarray, b: np.ndarray) -> bool:
-    """The states that feed back (v, I, a_del) match at two lap boundaries."""
-    return all(abs(a[i] - b[i]) <= _REPEAT_TOL * max(1.0, abs(a[i]), abs(b[i])) for i in (_k.V, _k.I, _k.A_DEL))
+def _repeats(a: np.ndarray, b: np.ndarray, tolerance: float) -> bool:
+    """The states that feed back (v, I, a_del) match at two lap boundaries, to a relative tolerance."""
+    return all(abs(a[i] - b[i]) <= tolerance * max(1.0, abs(a[i]), abs(b[i])) for i in (_k.V, _k.I, _k.A_DEL))
 
 
 def _skip_laps(p, s, k: int, out: _Outcome, lap_steps: int, k_stop: int) -> int:
@@ -611,7 +617,7 @@ def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int):
     unchanged when the run would not end within the lap or the step budget (then simulate it).
 
     The replayed energies E = E_s + (E_lap - E_lap[0]) round differently from a re-simulation
-    (and the repeated state matches only to _REPEAT_TOL), so the stop step could differ from a
+    (and the repeated state matches only to a tolerance), so the stop step could differ from a
     re-simulation only where E_useful - E_k is within such rounding (~1e-6 J) of 0.
     """
     h = p[_k.H]
