@@ -355,11 +355,14 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
     the step held at the limit, so the switch costs no O(h) error (C 9). Returns the new state.
     """
     v_cut = p[V_CUT]
+    # governed False, then True, as run-time values: literal ones would make numba compile _step,
+    # and the plant inlined in it, once more for each (4.6 s of compile time instead of 9-11 s)
+    free = v_cut < 0.0
     lo, g_lo, hi, g_hi, tau, side = 0.0, v0 - v_cut, h, v_end - v_cut, h, 0
     i_evt, x_evt, e_evt = i0, x0, e0
     for _ in range(_EVENT_ITERATIONS):
         tau = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
-        v_evt, i_evt, x_evt, e_evt = _step(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, tau, a_del, False)[:4]
+        v_evt, i_evt, x_evt, e_evt = _step(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, tau, a_del, free)[:4]
         g = v_evt - v_cut
         if abs(g) <= 1e-13 * v_cut or hi - lo <= 1e-13 * h:
             break
@@ -373,7 +376,7 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
             if side == 1:
                 g_lo *= 0.5
             side = 1
-    return _step(p, motor, cyc_t, cyc_v, t + tau, v_cut, i_evt, x_evt, e_evt, h - tau, a_del, True)[:4]
+    return _step(p, motor, cyc_t, cyc_v, t + tau, v_cut, i_evt, x_evt, e_evt, h - tau, a_del, not free)[:4]
 
 
 @njit(**_JIT)
