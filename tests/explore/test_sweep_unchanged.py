@@ -1,0 +1,61 @@
+"""The legacy sweep gives, value for value, the rows it gave before the speed work (issue 14).
+
+``data/legacy_sweep_sample.csv``: 36 rows of the full 1800-design legacy sweep of
+``models/aue881_sweep.toml`` written by commit 06147cd (before the kernel rewrite, the early
+exits and the first-lap traces): FWD1, RWD2, AWD4 x motors A, B x 30, 120 kWh x drive ratios
+1, 2, 10. They take every path of the runs (checked below), so a shortcut that moved one digit
+of a top speed, 0-100 time, range, speed error or slope result would show here.
+"""
+from __future__ import annotations
+
+import csv
+import itertools
+from pathlib import Path
+
+import bevgraph
+from conftest import run_cli as run
+
+SWEEP = "models/aue881_sweep.toml"
+SAMPLE = Path(__file__).parent / "data" / "legacy_sweep_sample.csv"
+AXES = {"configuration": ["FWD1", "RWD2", "AWD4"], "motor": ["A", "B"], "battery_capacity": ["30", "120"],
+        "drive_ratio": ["1", "2", "10"]}
+GRID = ["--grid", "configuration=FWD1,RWD2,AWD4", "--grid", "motor=A,B", "--grid", "battery_capacity=30,120kWh",
+        "--grid", "drive_ratio=1,2,10"]
+
+
+def table(path: Path) -> dict[tuple, dict[str, str]]:
+    """Rows by design (configuration, motor, battery, drive ratio), as the CSV's text."""
+    with open(path, newline="") as fh:
+        return {(r["configuration"], r["motor"], float(r["battery_capacity"]), float(r["drive_ratio"])): r
+                for r in csv.DictReader(fh)}
+
+
+def test_legacy_sweep_rows_are_unchanged(tmp_path, monkeypatch):
+    monkeypatch.setenv("BEVGRAPH_CACHE_DIR", str(tmp_path / "cache"))
+    assert run("sweep", "--model", SWEEP, "--profile", "legacy", *GRID, "--out", tmp_path / "now.csv",
+               "--workers", 2) == 0
+    stored, now = table(SAMPLE), table(tmp_path / "now.csv")
+    assert now.keys() == stored.keys() and len(now) == 36
+    for design, row in now.items():
+        assert list(row) == list(stored[design])  # the same columns, in the same order
+        changed = {c: (stored[design][c], v) for c, v in row.items() if c != "design" and v != stored[design][c]}
+        assert not changed, f"{design}: (before, now) {changed}"
+
+
+def test_the_sample_takes_every_path():
+    """Max runs that end on a repeat of their state and on the battery; slope runs that end on
+    a repeat; range runs that jump laps and replay the last one, and ones that never repeat
+    (a car winding up its PI driver, simulated in full)."""
+    m = bevgraph.load(SWEEP, "legacy", cache=False)
+    seen = set()
+    for values in itertools.product(*AXES.values()):
+        design = dict(zip(AXES, values))
+        design["battery_capacity"] += " kWh"
+        m.set(design)
+        seen.add(("max", m.value("max_run").stop_reason))
+        seen.add(("slope", m.value("slope_run").stop_reason))
+        run_ = m.value("range_run")
+        seen.add(("range", "jumped and replayed" if run_.laps_skipped and run_.laps_replayed else
+                  "simulated in full" if not run_.laps_skipped else "jumped"))
+    assert {("max", "repeats"), ("max", "battery"), ("slope", "repeats"), ("range", "jumped and replayed"),
+            ("range", "simulated in full")} <= seen
