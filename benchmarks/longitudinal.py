@@ -1,6 +1,9 @@
-"""Longitudinal solver timings per design: every run mode of both profiles, cold and warm.
+"""Longitudinal solver timings: one drive-cycle lap, and every run mode of both profiles per design.
 
 Run by hand: ``.venv/bin/python benchmarks/longitudinal.py [--repeat N]``.
+Lap: the final design's range run on US06 with every lap simulated (no lap jump), legacy at
+h = 0.05 s (12 000 steps a lap; goal of issue 14: <= 1.5 ms, about 100 ns a step) and corrected
+at its 0.02 s (30 000 steps), the best of N runs divided by the laps run.
 Designs: the legacy final design (main script, h = 0.05 s) and the same design with the sweep
 script's settings (h = 0.1 s); the plants come from the model files through the graph, the
 timings are of the solver calls alone. cold: the first call in a fresh interpreter (numba kernels
@@ -72,6 +75,24 @@ def summary(res) -> str:
     return f"ok {res.ok}, margin {res.margin:.1f} N*m"
 
 
+LAP_GOAL = 1.5e-3  # [s] one legacy US06 lap at 0.05 s (issue 14)
+
+
+def lap_times(repeat: int) -> None:
+    """Time per simulated lap of the final design's range runs, every lap simulated."""
+    for profile, run in (("legacy", lambda v, m, c, h: lon.legacy_range_run(v, m, c, h, periodic=False)),
+                         ("corrected", lambda v, m, c, h: lon.range_run(v, m, c, periodic=False))):
+        plant, motor, cycle, h = inputs("final (h = 0.05 s)", profile)
+        h = h if profile == "legacy" else lon.CORRECTED_TIME_STEP
+        seconds, result = min((timed(run, plant, motor, cycle, h) for _ in range(repeat)), key=lambda r: r[0])
+        lap_steps = round(cycle.period / h)
+        laps = result.end_time / cycle.period
+        per_lap = seconds / laps
+        goal = f"  (goal <= {LAP_GOAL * 1e3:g} ms)" if profile == "legacy" else ""
+        print(f"one {cycle.name} lap, {profile:9s} h = {h:g} s: {per_lap * 1e3:6.2f} ms, "
+              f"{per_lap / lap_steps * 1e9:5.0f} ns a step ({laps:.1f} laps simulated){goal}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=15)
@@ -81,6 +102,8 @@ def main() -> None:
         design, profile, mode = args.cold
         print(timed(MODES[profile][mode], *inputs(design, profile))[0])
         return
+    lap_times(args.repeat)
+    print()
     print(f"{'design':28s} {'profile':10s} {'mode':18s} {'cold ms':>9s} {'warm ms':>9s}  result")
     for design in MODELS:
         for profile, modes in MODES.items():

@@ -1,18 +1,21 @@
-"""Wall time of the full 1800-design sweeps from a cold cache (target: <= 60 s each on 2 cores).
+"""Wall time of the full 1800-design sweeps from a cold result cache, against the goals of issue 14.
 
-Run by hand: ``.venv/bin/python benchmarks/sweep.py [--workers N] [--optimize]``.
+Run by hand: ``.venv/bin/python benchmarks/sweep.py [--workers N] [--optimize] [--reference CSV]``.
 
 Each sweep runs ``bevgraph sweep --model models/aue881_sweep.toml`` as a user would, in a
 fresh process with an empty BEVGRAPH_CACHE_DIR; a one-design sweep first loads the numba
-kernels (compiled once per code version), so the timings are the sweeps'. ``--optimize``
-also times ``bevgraph optimize`` on the same model (corrected) and checks that its best
-design beats every feasible design of the corrected sweep.
+kernels (compiled once per code version), so the timings are the sweeps'. CPU is the
+processes' user + system time: about ``workers`` x wall when the pool stays busy.
+``--reference``: a legacy sweep CSV written before a change; the new one must equal it byte for
+byte. ``--optimize`` also times ``bevgraph optimize`` on the same model (corrected) and checks
+that its best design beats every feasible design of the corrected sweep.
 """
 from __future__ import annotations
 
 import argparse
 import os
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -22,22 +25,30 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 MODEL = str(ROOT / "models" / "aue881_sweep.toml")
 CLI = [sys.executable, "-c", "import sys; from bevgraph.cli import main; main(sys.argv[1:])"]
+GOALS = {"legacy": 15.0, "corrected": 10.0}  # [s] wall, 2 cores, cold result cache (issue 14)
 
 
-def bevgraph(args: list[str], cache: Path) -> tuple[float, str]:
+def children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def bevgraph(args: list[str], cache: Path) -> tuple[float, float, str]:
+    """(wall [s], CPU [s], stdout) of one bevgraph command."""
     env = {**os.environ, "BEVGRAPH_CACHE_DIR": str(cache)}
-    start = time.perf_counter()
+    cpu, start = children_cpu(), time.perf_counter()
     done = subprocess.run([*CLI, *args], env=env, capture_output=True, text=True, cwd=ROOT)
     seconds = time.perf_counter() - start
     if done.returncode != 0:
         sys.exit(f"bevgraph {' '.join(args)} failed: {done.stderr.strip()}")
-    return seconds, done.stdout
+    return seconds, children_cpu() - cpu, done.stdout
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--optimize", action="store_true", help="also time the optimiser and check its claim")
+    parser.add_argument("--reference", type=Path, help="a legacy sweep CSV the new one must equal")
     args = parser.parse_args()
     workers = ["--workers", str(args.workers)]
     with tempfile.TemporaryDirectory(prefix="bevgraph-bench-") as tmp:
@@ -46,17 +57,22 @@ def main() -> None:
             bevgraph(["sweep", "--model", MODEL, "--profile", profile, "--grid", "configuration=AWD4", "--grid", "motor=A",
                       "--grid", "battery_capacity=30kWh", "--grid", "drive_ratio=2", "--out", str(tmp / f"warm-{profile}.csv"),
                       "--workers", "1"], tmp / "warm-cache")
-        print(f"full 1800-design sweeps of {Path(MODEL).name}, cold cache, {args.workers} workers, {os.cpu_count()} CPUs")
+        print(f"full 1800-design sweeps of {Path(MODEL).name}, cold result cache, {args.workers} workers, "
+              f"{os.cpu_count()} CPUs")
         runs = [("legacy", []), ("corrected", []), ("corrected", ["--skip-infeasible"])]
         tables = {}
         for profile, extra in runs:
             out = tmp / f"{profile}{''.join(extra)}.csv"
-            seconds, stdout = bevgraph(["sweep", "--model", MODEL, "--profile", profile, "--out", str(out), *workers, *extra],
-                                       tmp / f"cache-{profile}{''.join(extra)}")
+            seconds, cpu, stdout = bevgraph(["sweep", "--model", MODEL, "--profile", profile, "--out", str(out),
+                                             *workers, *extra], tmp / f"cache-{profile}{''.join(extra)}")
             feasible = re.search(r"(\d+) feasible", stdout).group(1)
             label = f"{profile} {' '.join(extra)}".strip()
-            print(f"  {label:<30} {seconds:6.1f} s wall  ({feasible} feasible; target <= 60 s)")
+            goal = f"goal <= {GOALS[profile]:g} s" if not extra else "no goal"
+            print(f"  {label:<28} {seconds:6.1f} s wall {cpu:6.1f} s CPU  ({feasible} feasible; {goal})")
             tables[label] = out
+        if args.reference:
+            same = args.reference.read_bytes() == tables["legacy"].read_bytes()
+            print(f"  legacy table {'equals' if same else 'DIFFERS FROM'} {args.reference} byte for byte")
         if args.optimize:
             check_optimum(tables["corrected"], tmp, workers)
 
@@ -64,8 +80,8 @@ def main() -> None:
 def check_optimum(sweep_table: Path, tmp: Path, workers: list[str]) -> None:
     import pandas as pd
 
-    seconds, stdout = bevgraph(["optimize", "--model", MODEL, "--profile", "corrected", "--out", str(tmp / "opt.csv"),
-                                *workers], tmp / "cache-optimize")
+    seconds, _, stdout = bevgraph(["optimize", "--model", MODEL, "--profile", "corrected", "--out", str(tmp / "opt.csv"),
+                                   *workers], tmp / "cache-optimize")
     table = pd.read_csv(tmp / "opt.csv")
     good = table[table["feasible"] == True]  # noqa: E712
     best = good.loc[good["profit"].idxmax()]

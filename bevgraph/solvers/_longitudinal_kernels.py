@@ -236,30 +236,31 @@ def _brake_split(p, demand, a_guess):
 
 
 @njit(**_JIT)
-def _regenerate(p, motor, omega, b1, b2, a):
+def _regenerate(p, motor, omega, available, b1, b2, a):
     """Regenerative braking: (torque per motor [N*m] (< 0, the mean over the driven axles),
     efficiency [-], electrical power of all motors [W] (< 0: charging)).
 
     Each driven axle's motors take REGEN_FRACTION of the brake force the axle transmits (its
-    demand, clipped at mu * Fz at acceleration a), within the peak torque at the motor speed;
-    the friction brakes take the rest. Generating, a motor delivers omega * |T| * eta.
+    demand, clipped at mu * Fz at acceleration a), within the available (peak) torque at the
+    motor speed; the friction brakes take the rest. Generating, a motor delivers omega * |T| * eta.
     """
     fz1, fz2 = normal_loads(p, a)
-    available = peak_torque(motor, omega, p[OMEGA_MAX])
-    total_torque, power, axles = 0.0, 0.0, 0.0
+    total_torque, power, axles, eta_map = 0.0, 0.0, 0.0, 0.0
     for on, demand, fz in ((p[FRONT_ON], b1, fz1), (p[REAR_ON], b2, fz2)):
         if on == 0.0:
             continue
         transmitted = min(demand, p[MU] * max(fz, 0.0))
         t = min(p[REGEN_FRACTION] * transmitted / p[REGEN_GAIN], available)
         if t > 0.0:
-            eta = max(efficiency(motor, t, omega), 0.0)
-            power -= p[MOTORS_PER_AXLE] * omega * t * eta
+            eta_map = efficiency(motor, t, omega)
+            power -= p[MOTORS_PER_AXLE] * omega * t * max(eta_map, 0.0)
             total_torque += t
         axles += 1.0
     torque = -total_torque / axles
-    eta = efficiency(motor, -torque, omega) if torque != 0.0 else 0.0
-    return torque, eta, power
+    if torque == 0.0:
+        return torque, 0.0, power
+    # one driven axle: the mean torque is that axle's, whose efficiency is already looked up
+    return torque, eta_map if axles == 1.0 else efficiency(motor, -torque, omega), power
 
 
 @njit(inline="always", **_JIT)
@@ -287,7 +288,8 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
         if corrected and (u >= 1.0 or u <= -1.0):
             di = 0.0  # C 10: no integration while the pedal command is saturated
     omega = p[OMEGA_MAX] if at_limit else v / p[WHEEL_RADIUS] * p[RATIO]
-    torque = acc * peak_torque(motor, omega, p[OMEGA_MAX])
+    peak = peak_torque(motor, omega, p[OMEGA_MAX])
+    torque = acc * peak
     drive = torque * p[DRIVE_GAIN]
     drag = p[DRAG] * v * v
     if corrected:
@@ -313,7 +315,7 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     else:
         a = _acceleration(p, d1, d2, a_del, v > 0.0, drag)  # loads from the Unit Delay
     if corrected and brk < 0.0 and p[REGEN_FRACTION] > 0.0 and v > 0.0:
-        torque, eta, power = _regenerate(p, motor, omega, b1, b2, a)
+        torque, eta, power = _regenerate(p, motor, omega, peak, b1, b2, a)
     else:
         eta = efficiency(motor, torque, omega)
         # zero torque draws no power, whatever the map says there (motor C has eta < 0 at T = 0)
