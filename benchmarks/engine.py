@@ -1,6 +1,6 @@
 """Engine overhead: graph build time for 100 and 1000 nodes, per-node cost of a warm evaluation.
 
-Run: python benchmarks/engine.py   (targets: <= 5 ms to build 100 nodes, <= 10 µs per node)
+Run: python benchmarks/engine.py   (goals: <= 5 ms to build 100 nodes; a warm cheap node <= 2 µs, issue 14)
 """
 from __future__ import annotations
 
@@ -49,7 +49,7 @@ def main() -> None:
             session.raw(top)
 
         per_node = best(warm, 50) / n
-        print(f"{n:5d} nodes: build {build * 1e3:7.2f} ms   warm evaluation {per_node * 1e6:6.2f} µs/node")
+        print(f"{n:5d} nodes: build {build * 1e3:7.2f} ms   warm evaluation {per_node * 1e6:6.2f} µs/node (goal <= 2 µs)")
 
 
 if __name__ == "__main__":
