@@ -408,9 +408,11 @@ def _run(p, speed, delta, startup, n_grid, v_ref, r_ref, radius_ref, tol, rec):
             grow = 5.0 if err < 1e-30 else min(5.0, max(0.1, 0.8 * err ** -0.2))
             h_try = max(h_try, h * grow) if last and err <= 1.0 else h * grow
             if err <= 1.0:
-                y[:] = yt
-                k[0, :] = k[6, :]
+                # element by element: an array assignment checks shapes, and its error message
+                # alone cost numba 4 s of compile time
                 for j in range(5):
+                    y[j] = yt[j]
+                    k[0, j] = k[6, j]
                     peak[j] = max(peak[j], abs(y[j]))
                     scale[j] = max(ABS_TOL_START, RTOL * peak[j])
                 t_now = t if last else t_now + h
@@ -422,7 +424,8 @@ def _run(p, speed, delta, startup, n_grid, v_ref, r_ref, radius_ref, tol, rec):
         x1, y1, x2, y2 = x2, y2, y[2], y[3]
         if rec.shape[0]:
             rec[idx, 0] = t
-            rec[idx, 1:6] = y
+            for j in range(5):
+                rec[idx, 1 + j] = y[j]
             rec[idx, 6] = k[0, 0]
         if y[1] > MAX_YAW_RATE:
             return _YAW_STOP, dev, lat_max, idx + 1
