@@ -114,6 +114,8 @@ def draw_acceleration(m: Model, fig) -> None:
     # show the interesting part: up to where the speed levels off (the legacy run goes on
     # until the battery is empty), at least to the 0-100 km/h time
     speed = _kmh(tr.speed)
+    if speed.max() < 100.0:
+        t100 = math.inf  # the legacy 1 s placeholder is no time
     settled = np.flatnonzero(speed >= 0.99 * speed.max())
     t_end = tr.time[settled[0]] * 1.4 if settled.size else tr.time[-1]
     if math.isfinite(t100):
