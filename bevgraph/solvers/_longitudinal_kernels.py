@@ -29,7 +29,7 @@ from numba import njit
  MU, BRAKE_GAIN, DRIVE_GAIN, WHEEL_RADIUS, RATIO, MOTOR_COUNT, OMEGA_MAX, FRONT_ON, REAR_ON,
  V_CUT, KP, KI, V_REF, V_MARK, V_STOP, E_USEFUL, USE_DRIVER, USE_CYCLE, CORRECTED, BATTERY_STOP,
  F0, F1, BRAKE_TOTAL, BRAKE_DRIVEN_SHARE, REGEN_FRACTION, REGEN_GAIN, MOTORS_PER_AXLE, AUX_POWER,
- BATTERY_EFFICIENCY, STOP_ON_REPEAT, CYCLE_SCALE, N_PARAMS) = range(42)
+ BATTERY_EFFICIENCY, STOP_ON_REPEAT, CYCLE_SCALE, MERGE_TOL, N_PARAMS) = range(43)
 
 # ---- the motor tuple: (peak speeds, peak torques, map speeds, map torques, efficiency table,
 # scales), scales[SCALE_*] = (N-1) / span of each breakpoint grid (see _locate)
@@ -44,10 +44,10 @@ SCALE_PEAK_SPEED, SCALE_MAP_SPEED, SCALE_MAP_TORQUE = range(3)
  N_STATE) = range(24)
 
 # ---- log rows (one column per major step)
-(LOG_T, LOG_V, LOG_A, LOG_OMEGA, LOG_TORQUE, LOG_ETA, LOG_POWER, LOG_E, LOG_X, N_LOG) = range(10)
+(LOG_T, LOG_V, LOG_A, LOG_OMEGA, LOG_TORQUE, LOG_ETA, LOG_POWER, LOG_E, LOG_X, LOG_I, N_LOG) = range(11)
 
 # ---- return codes of run_segment
-SEGMENT_END, BATTERY_EMPTY, STOP_TIME, SPEED_REACHED, NON_FINITE, REPEATS = range(6)
+SEGMENT_END, BATTERY_EMPTY, STOP_TIME, SPEED_REACHED, NON_FINITE, REPEATS, MERGES = range(7)
 
 # ode3 tableau, written as Simulink's rt_ODE3 applies it (h * B[i][j])
 _B10, _B21, _B30, _B31, _B32 = 1.0 / 2.0, 3.0 / 4.0, 2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0
@@ -382,11 +382,20 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
 
 
 @njit(**_JIT)
-def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
+def _same(a, b, tolerance):
+    return abs(a - b) <= tolerance * max(1.0, abs(a), abs(b))
+
+
+@njit(**_JIT)
+def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     """Run major steps k_first .. k_first+n_steps-1 (L §2 order), logging each into log[:, j].
 
     s holds the state at step k_first and is left at the state of the next step to run.
     Returns (steps logged, code): SEGMENT_END, or why the run ended at the last logged step.
+    With p[MERGE_TOL] > 0 and ref the log of the lap before (the segment being a lap), the
+    segment ends with MERGES before step j (1 <= j < ref's length) when the fed-back state
+    (v, I, a_del) there equals that of step j of ref to the relative tolerance: from there the
+    lap repeats the one before. Only j steps are logged, and s is the state of step j.
     With p[STOP_ON_REPEAT] (autonomous runs only: no cycle), the run also ends with REPEATS
     at the first major step whose fed-back state (v, I, a_del) equals, bit for bit, that of the
     previous step or of an earlier one (Brent's cycle search); s[PERIOD] is then the distance
@@ -396,6 +405,7 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
     h = p[H]
     corrected = p[CORRECTED] != 0.0
     watch = p[STOP_ON_REPEAT] != 0.0
+    merge, merge_tol = p[MERGE_TOL] > 0.0, p[MERGE_TOL]
     for j in range(n_steps):
         k = k_first + j
         t = k * h
@@ -405,6 +415,10 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
             s[V] = p[V_CUT]
         v0, i0, x0, e0 = s[V], s[I], s[X], s[E]
         a_del = s[A_DEL]
+        # (ref's logged v is the state v too: the corrected state is clamped to 0 .. v_cut)
+        if (merge and 1 <= j < ref.shape[1] and _same(v0, ref[LOG_V, j], merge_tol)
+                and _same(i0, ref[LOG_I, j], merge_tol) and _same(a_del, ref[LOG_A, j - 1], merge_tol)):
+            return j, MERGES
         # ode3 to t_{k+1}, computed up front (discarded if the run ends at step k); the Unit
         # Delay keeps a_{k-1} through the minor stages (L §2)
         below_limit = corrected and v0 < p[V_CUT]
@@ -414,7 +428,7 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log):
             v1, i1, x1, e1 = _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v1)
         log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v, a
         log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega, torque, eta
-        log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j] = power, e0, x0
+        log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j], log[LOG_I, j] = power, e0, x0, i0
         # discrete updates: running maximum, first major step at/above the mark (L §5), how far
         # the car is off its cycle
         s[V_MAX] = max(s[V_MAX], v)

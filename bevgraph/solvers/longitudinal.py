@@ -504,6 +504,7 @@ class _Outcome:
     lap_distance: float = math.nan
     laps_skipped: int = 0
     laps_replayed: int = 0
+    laps_merged: int = 0
 
     @property
     def stop_reason(self) -> str:
@@ -511,15 +512,19 @@ class _Outcome:
 
 
 _scratch = threading.local()
+_NO_REF = np.empty((_k.N_LOG, 0))  # no lap to merge with
 
 
-def _scratch_log(n: int) -> np.ndarray:
-    """A log buffer of n steps that this thread reuses: for the laps whose trace is not kept (a
-    fresh buffer of megabytes per lap cost as much as simulating it, in page faults)."""
-    buffer = getattr(_scratch, "log", None)
-    if buffer is None or buffer.shape[1] < n:
-        buffer = _scratch.log = np.empty((_k.N_LOG, n))
-    return buffer[:, :n]
+def _scratch_log(n: int, slot: int) -> np.ndarray:
+    """A log buffer of n steps that this thread reuses (two slots: the lap being run and the
+    one before, which it may merge with), for the laps whose trace is not kept: a fresh
+    buffer of megabytes per lap cost as much as simulating it, in page faults."""
+    buffers = getattr(_scratch, "logs", None)
+    if buffers is None:
+        buffers = _scratch.logs = [np.empty((_k.N_LOG, 0)), np.empty((_k.N_LOG, 0))]
+    if buffers[slot].shape[1] < n:
+        buffers[slot] = np.empty((_k.N_LOG, n))
+    return buffers[slot][:, :n]
 
 
 def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | None = None,
@@ -530,6 +535,8 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     repeats, the whole laps that remain before the stop are added at once (energy and distance
     of the repeated lap); the run then ends on the replay of the repeated lap (``_replay_lap``)
     or, if it does not end within that lap, continues step by step from the repeated state.
+    Corrected runs also merge a lap into the one before once their states agree at the same
+    point of the lap (``_merge_lap``): the rest of the lap is the rest of the lap before.
     keep: how many steps from the start the trace keeps (None: all); the rest of the run is
     summarised in the outcome (state, end, speed_error).
     """
@@ -540,21 +547,34 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     p[_k.CYCLE_SCALE] = _grid_scale(cyc_t)
     s = _initial_state()
     chunk = lap_steps or _CHUNK
-    k, simulated, kept, head = 0, 0, 0, []
+    k, simulated, kept, head, slot = 0, 0, 0, [], 0
     out = _Outcome(s, None, _STEP_LIMIT)
-    previous = log = None
+    previous = log = last_lap = None
     tolerance = _REPEAT_TOL_CORRECTED if p[_k.CORRECTED] else _REPEAT_TOL
+    merging = bool(lap_steps and jump and p[_k.CORRECTED])
     while simulated < max_steps:
         n = min(chunk, max_steps - simulated)
         keeping = keep is None or kept < keep
-        log = np.empty((_k.N_LOG, n)) if keeping else _scratch_log(n)
-        done, out.code = _k.run_segment(p, motor_arrays, cyc_t, cyc_v, s, k, n, k_stop, log)
+        if keeping:
+            log = np.empty((_k.N_LOG, n))
+        else:
+            log, slot = _scratch_log(n, slot), 1 - slot
+        ref = last_lap if merging and last_lap is not None and math.isnan(out.lap_energy) else _NO_REF
+        p[_k.MERGE_TOL] = tolerance if ref.shape[1] else 0.0
+        done, out.code = _k.run_segment(p, motor_arrays, cyc_t, cyc_v, s, k, n, k_stop, log, ref)
         log = log[:, :done]
         if keeping:
             head.append(log)
             kept += done
         k += done
         simulated += done
+        if out.code == _k.MERGES:
+            rest, out.code = _merge_lap(p, s, k, done, ref, previous, k_stop, max_steps - simulated, cyc_t, cyc_v)
+            if keep is None:
+                head.append(rest)
+            log = np.concatenate((log, rest), axis=1)
+            k += rest.shape[1]
+            out.laps_merged = 1
         if out.code != _k.SEGMENT_END:
             break
         if lap_steps and jump and math.isnan(out.lap_energy):
@@ -572,6 +592,7 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
                         out.code, out.laps_replayed = code, 1
                         break
             previous = s.copy()
+            last_lap = log if log.shape[1] == lap_steps else None
     else:
         out.code = _STEP_LIMIT
     if out.code == _k.NON_FINITE:
@@ -580,6 +601,32 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     out.speed_error = float(s[_k.SPEED_ERROR]) if cycle is not None else math.nan
     out.trace = Trace.from_log(np.concatenate(head, axis=1)[:, :keep])
     return out
+
+
+def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k_stop: int, budget: int,
+               cyc_t, cyc_v) -> tuple[np.ndarray, int]:
+    """Finish a lap whose state at step k, phase j of the lap, equals that of the lap before at
+    phase j (``before``: that lap's log; ``boundary``: the state at its end) with the rest of
+    the lap before, shifted in time, energy and distance.
+
+    If the run ends in that rest (``_replay_lap``'s stop rules), returns (its log up to the
+    stop, the stop code) with s at the stop; else (the rest's log, SEGMENT_END) with s at the
+    end of the lap: the lap before's end state (v, I, a_del), so the lap boundaries repeat.
+    """
+    rest = before[:, j:]
+    replay, code = _replay_lap(p, s, k, rest, k_stop, budget)
+    if replay is None:
+        replay, code = rest.copy(), _k.SEGMENT_END
+        replay[_k.LOG_T] = (k + np.arange(rest.shape[1])) * p[_k.H]
+        replay[_k.LOG_E] = s[_k.E] + (rest[_k.LOG_E] - rest[_k.LOG_E, 0])
+        replay[_k.LOG_X] = s[_k.X] + (rest[_k.LOG_X] - rest[_k.LOG_X, 0])
+        for idx in (_k.E, _k.X):
+            s[idx] = s[idx] + (boundary[idx] - rest[_k.LOG_E if idx == _k.E else _k.LOG_X, 0])
+        s[_k.E_PREV], s[_k.X_PREV], s[_k.V_PREV] = replay[_k.LOG_E, -1], replay[_k.LOG_X, -1], replay[_k.LOG_V, -1]
+        s[_k.V], s[_k.I], s[_k.A_DEL] = boundary[_k.V], boundary[_k.I], boundary[_k.A_DEL]
+    s[_k.SPEED_ERROR] = max(s[_k.SPEED_ERROR], _k.speed_error(cyc_t, cyc_v, p[_k.CYCLE_SCALE], replay[_k.LOG_T],
+                                                            replay[_k.LOG_V]))
+    return replay, code
 
 
 def _repeats(a: np.ndarray, b: np.ndarray, tolerance: float) -> bool:

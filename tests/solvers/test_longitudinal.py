@@ -154,7 +154,9 @@ def test_legacy_lap_jump_matches_full_run(motors, us06, label, motor, kwargs, ti
     (True, "C", dict(configuration="AWD4", drive_ratio=10.0, battery_kwh=120.0)),
 ])
 def test_last_lap_replay_matches_simulation(motors, us06, monkeypatch, legacy, motor, kwargs):
-    """The last lap replayed from the repeated lap's log = the last lap simulated again."""
+    """The last lap replayed from the repeated lap's log = the last lap simulated again (to
+    rounding in legacy; corrected laps are merged and repeat to 1e-6, which moves a lap by far
+    less)."""
     veh = design(legacy=legacy, **kwargs)
     run = (lambda: legacy_range_run(veh, motors[motor], us06, 0.05)) if legacy else \
         (lambda: range_run(veh, motors[motor], us06))
@@ -163,8 +165,9 @@ def test_last_lap_replay_matches_simulation(motors, us06, monkeypatch, legacy, m
     slow = run()
     assert fast.laps_replayed == 1 and slow.laps_replayed == 0 and fast.laps_skipped == slow.laps_skipped
     assert fast.stop_reason == slow.stop_reason == "battery"
+    rel = 1e-12 if legacy else 1e-9
     for name in ("range", "energy_used", "end_time"):
-        assert getattr(fast, name) == pytest.approx(getattr(slow, name), rel=1e-12)
+        assert getattr(fast, name) == pytest.approx(getattr(slow, name), rel=rel)
     assert fast.trace.time.size == slow.trace.time.size
     np.testing.assert_array_equal(fast.trace.time, slow.trace.time)
     np.testing.assert_allclose(fast.trace.energy, slow.trace.energy, rtol=1e-12)
