@@ -821,14 +821,15 @@ def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
 
 
 def accel_run(vehicle: Vehicle, motor: MotorMap, time_step: float = CORRECTED_TIME_STEP, *,
-              stop_time: float = 10_000.0, max_steps: int = MAX_STEPS) -> AccelRun:
+              stop_time: float = 10_000.0, max_steps: int = MAX_STEPS, top: TopSpeed | None = None) -> AccelRun:
     """Full throttle from rest to 100 km/h (C 9) with the corrected plant.
 
     accel_0_100 is the crossing time interpolated between major steps; inf when 100 km/h is
     above the top speed (then nothing is simulated: stop_reason "unreachable") or was not
-    reached by stop_time [s] or before the battery was empty.
+    reached by stop_time [s] or before the battery was empty. top: this vehicle's
+    ``top_speed``, if the caller has it already.
     """
-    if top_speed(vehicle, motor).speed <= KMH_100:
+    if (top or top_speed(vehicle, motor)).speed <= KMH_100:
         return AccelRun(Trace.from_log(np.empty((_k.N_LOG, 0))), "unreachable", accel_0_100=math.inf)
     p = _params(vehicle, motor, time_step, corrected=True, v_stop=KMH_100)
     out = _simulate(p, motor, None, _stop_step(stop_time, time_step), max_steps)

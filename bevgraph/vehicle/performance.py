@@ -91,9 +91,10 @@ def max_run_legacy(longitudinal_plant, traction_motor, time_step):
 
 
 @node(None, name="max_run", profile="corrected", expensive=True, eq="full throttle from rest to 100 km/h, converged step")
-def max_run_corrected(corrected_plant, traction_motor):
-    """Full-throttle run from rest to 100 km/h with its traces (corrected.md 9)."""
-    return sim.accel_run(corrected_plant, traction_motor)
+def max_run_corrected(corrected_plant, traction_motor, top_speed_solution):
+    """Full-throttle run from rest to 100 km/h with its traces (corrected.md 9); none when
+    100 km/h is above the top speed."""
+    return sim.accel_run(corrected_plant, traction_motor, top=top_speed_solution)
 
 
 @node(None, name="range_run", profile="legacy", inputs={"time_step": "s"}, expensive=True,
