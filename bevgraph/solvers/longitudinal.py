@@ -62,9 +62,12 @@ added in one jump (energy and distance of the repeated lap), which reproduces th
 lap shifted in time, energy and distance: it is replayed from that lap's log instead of being
 simulated again (the stop step and the interpolated end located on the shifted log), unless the
 run would not end within it (then it is simulated). A run whose state does not repeat (a legacy
-car winding up its integrator) is simulated in full. A range run's trace is its first lap (what
-figures read); the kernel keeps the run's largest speed error itself, and the laps after the
-first are logged into one reused buffer.
+car winding up its integrator) is simulated in full. Corrected runs accept the repeat to 1e-6,
+and merge a lap into the one before as soon as their states (v, I, a_del) agree to 1e-6 at the
+same point of the lap: the rest of the lap is the rest of the one before, shifted
+(``_merge_lap``). A range run's trace is its first lap (what figures read); the kernel keeps
+the run's largest speed error itself, and the laps after the first are logged into two reused
+buffers. Details and measurements: docs/performance.md.
 
 Autonomous runs (no cycle: the legacy max and slope runs) end as soon as the state that feeds
 back (v, I, a_del) repeats that of an earlier major step bit for bit (a fixed point or a cycle,
