@@ -101,10 +101,10 @@ CORRECTED_TIME_STEP = 0.02  # [s] fine fixed step of the corrected runs (C 9)
 MAX_STEPS = 5_000_000  # simulated major steps per run before it is cut off as unfinished
 _CHUNK = 1 << 14  # steps per kernel call where no lap structure is needed
 _REPEAT_TOL = 1e-11  # relative match of (v, I, a_del) at consecutive lap boundaries (legacy)
-# Corrected: many cars never repeat to 1e-11 (arrival and traction switches flip a rounding's
-# worth, laps alternate at ~1e-9) and ran three to thirty laps for it; at 1e-6 every design of
-# the study's sweep repeats within four laps, and its ranges moved by at most 0.0022 % (the
-# solver's tolerance is 0.01 %).
+# Corrected (lap repeat and lap merge): many cars never repeat to 1e-11 (arrival and traction
+# switches flip a rounding's worth, laps alternate at ~1e-9) and ran three to thirty laps for
+# it; at 1e-6, with the merge, every design of the study's sweep is done within three laps
+# (1.5 on average) and its ranges moved by at most 0.003 % (the solver's tolerance is 0.01 %).
 _REPEAT_TOL_CORRECTED = 1e-6
 _STOP_REASONS = {_k.BATTERY_EMPTY: "battery", _k.STOP_TIME: "stop_time", _k.SPEED_REACHED: "speed_reached",
                  _k.REPEATS: "repeats"}
