@@ -298,7 +298,8 @@ class RangeRun(_Run):
     1 when the last lap was replayed from the log of the repeated lap instead of simulated, else
     0; end_time: when the run ended [s] (corrected: interpolated); speed_error: the largest
     |v - v_cycle| over every simulated and replayed step [m/s] (how well the car followed the
-    cycle); end_speed: the speed at the last step [m/s]. The trace holds the first lap from rest
+    cycle); end_speed: the speed at the last step [m/s]; laps_merged: 1 when a lap was finished
+    as the lap before (corrected, see _merge_lap), else 0. The trace holds the first lap from rest
     and the step at its end (what the figures and the continuous-torque check read), not the
     whole run.
     """
@@ -315,6 +316,7 @@ class RangeRun(_Run):
     speed_error: float
     end_speed: float
     laps_replayed: int = 0
+    laps_merged: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -623,8 +625,8 @@ def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k
         replay[_k.LOG_T] = (k + np.arange(rest.shape[1])) * p[_k.H]
         replay[_k.LOG_E] = s[_k.E] + (rest[_k.LOG_E] - rest[_k.LOG_E, 0])
         replay[_k.LOG_X] = s[_k.X] + (rest[_k.LOG_X] - rest[_k.LOG_X, 0])
-        for idx in (_k.E, _k.X):
-            s[idx] = s[idx] + (boundary[idx] - rest[_k.LOG_E if idx == _k.E else _k.LOG_X, 0])
+        s[_k.E] += boundary[_k.E] - rest[_k.LOG_E, 0]
+        s[_k.X] += boundary[_k.X] - rest[_k.LOG_X, 0]
         s[_k.E_PREV], s[_k.X_PREV], s[_k.V_PREV] = replay[_k.LOG_E, -1], replay[_k.LOG_X, -1], replay[_k.LOG_V, -1]
         s[_k.V], s[_k.I], s[_k.A_DEL] = boundary[_k.V], boundary[_k.I], boundary[_k.A_DEL]
     s[_k.SPEED_ERROR] = max(s[_k.SPEED_ERROR], _k.speed_error(cyc_t, cyc_v, p[_k.CYCLE_SCALE], replay[_k.LOG_T],
@@ -753,7 +755,7 @@ def legacy_slope_run(vehicle: Vehicle, motor: MotorMap, time_step: float, *, gra
     out = _simulate(p, motor, None, k_stop, max_steps)
     last = -1
     if out.code == _k.REPEATS:
-        last = _step_like(out, k_stop, p[_k.E_USEFUL])
+        last = _repeating_step(out, k_stop, p[_k.E_USEFUL])
         if last is None:  # the battery might run out first: the full run decides
             p[_k.STOP_ON_REPEAT] = 0.0
             out, last = _simulate(p, motor, None, k_stop, max_steps), -1
@@ -761,7 +763,7 @@ def legacy_slope_run(vehicle: Vehicle, motor: MotorMap, time_step: float, *, gra
     return SlopeRun(out.trace, out.stop_reason, error=error, passed=abs(error) < tolerance)
 
 
-def _step_like(out: _Outcome, k_stop: int, e_useful: float) -> int | None:
+def _repeating_step(out: _Outcome, k_stop: int, e_useful: float) -> int | None:
     """Trace index of the step whose outputs step k_stop repeats, for a run that ended on a
     repeat (k: its last step, the state of k - PERIOD again); None when the battery could run
     out before k_stop (a bound on the energy drawn by the repeating steps: it does not)."""
@@ -788,7 +790,7 @@ def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpola
                     energy_per_km=float(per_km), lap_energy=float(out.lap_energy),
                     lap_distance=float(out.lap_distance), laps_skipped=out.laps_skipped,
                     end_time=float(end_time), speed_error=out.speed_error, end_speed=float(out.end[_k.LOG_V]),
-                    laps_replayed=out.laps_replayed)
+                    laps_replayed=out.laps_replayed, laps_merged=out.laps_merged)
 
 
 # ------------------------------------------------------------------ corrected profile

@@ -279,6 +279,23 @@ def test_corrected_converges(motors, us06, motor, kwargs):
     assert rng1.stop_reason == "battery" and rng1.energy_used == pytest.approx(0.95 * veh.battery_energy)
 
 
+@pytest.mark.parametrize("kwargs", [{}, dict(battery_kwh=5.0), dict(configuration="FWD1", drive_ratio=8.0, battery_kwh=75.0)])
+def test_corrected_lap_merge_matches_every_lap_simulated(motors, us06, kwargs):
+    """A lap finished as the lap before once their states agree (1e-6) at the same point, then
+    laps jumped on a 1e-6 repeat: the range of the run that simulates every lap, to 1e-5 (the
+    solver's tolerance is 1e-4). 5 kWh: the battery runs out in the merged rest of lap 2."""
+    veh = design(legacy=False, **kwargs)
+    merged = range_run(veh, motors["A"], us06)
+    full = range_run(veh, motors["A"], us06, periodic=False)
+    assert merged.laps_merged == 1 and full.laps_merged == 0 and full.laps_skipped == 0
+    assert merged.stop_reason == full.stop_reason == "battery"
+    assert merged.range == pytest.approx(full.range, rel=1e-5)
+    assert merged.end_time == pytest.approx(full.end_time, rel=1e-5)
+    assert merged.speed_error == pytest.approx(full.speed_error, rel=1e-9)
+    if kwargs.get("battery_kwh") == 5.0:
+        assert merged.laps_skipped == 0 and us06.period < merged.end_time < 2 * us06.period
+
+
 def test_corrected_final_design(motors, us06):
     veh = design(legacy=False)
     acc = accel_run(veh, motors["A"])
