@@ -29,7 +29,7 @@ from numba import njit
  MU, BRAKE_GAIN, DRIVE_GAIN, WHEEL_RADIUS, RATIO, MOTOR_COUNT, OMEGA_MAX, FRONT_ON, REAR_ON,
  V_CUT, KP, KI, V_REF, V_MARK, V_STOP, E_USEFUL, USE_DRIVER, USE_CYCLE, CORRECTED, BATTERY_STOP,
  F0, F1, BRAKE_TOTAL, BRAKE_DRIVEN_SHARE, REGEN_FRACTION, REGEN_GAIN, MOTORS_PER_AXLE, AUX_POWER,
- BATTERY_EFFICIENCY, STOP_ON_REPEAT, CYCLE_SCALE, MERGE_TOL, N_PARAMS) = range(43)
+ BATTERY_EFFICIENCY, STOP_ON_REPEAT, CYCLE_SCALE, MERGE_TOL, WATCH_WINDUP, CYCLE_DISTANCE, N_PARAMS) = range(45)
 
 # ---- the motor tuple: (peak speeds, peak torques, map speeds, map torques, efficiency table,
 # scales), scales[SCALE_*] = (N-1) / span of each breakpoint grid (see _locate)
@@ -38,16 +38,18 @@ SCALE_PEAK_SPEED, SCALE_MAP_SPEED, SCALE_MAP_TORQUE = range(3)
 # ---- state vector s: the continuous states, the memories and the bookkeeping of the run
 # (the repeat watch: LAST_* the fed-back state of the previous step, SEEN_* the one Brent's
 # cycle search compares with and its counters, PERIOD the result; SPEED_ERROR: the largest
-# |v - v_cycle| at the major steps so far)
+# |v - v_cycle| at the major steps so far; STAGE_V_MAX: the largest speed of any stage)
 (V, I, X, E, A_DEL, V_MAX, T_MARK, T_MARK_INTERP, V_PREV, X_PREV, E_PREV, X_END, T_END,
  LAST_V, LAST_I, LAST_A, SEEN_V, SEEN_I, SEEN_A, SEEN_POWER, SEEN_STEPS, PERIOD, SPEED_ERROR,
- N_STATE) = range(24)
+ STAGE_V_MAX, N_STATE) = range(25)
 
 # ---- log rows (one column per major step)
-(LOG_T, LOG_V, LOG_A, LOG_OMEGA, LOG_TORQUE, LOG_ETA, LOG_POWER, LOG_E, LOG_X, LOG_I, N_LOG) = range(11)
+# (LOG_DX, LOG_DE: the step's increments of x and E, x_{k+1} = x_k + dx_k)
+(LOG_T, LOG_V, LOG_A, LOG_OMEGA, LOG_TORQUE, LOG_ETA, LOG_POWER, LOG_E, LOG_X, LOG_I, LOG_DX, LOG_DE,
+ N_LOG) = range(13)
 
 # ---- return codes of run_segment
-SEGMENT_END, BATTERY_EMPTY, STOP_TIME, SPEED_REACHED, NON_FINITE, REPEATS, MERGES = range(7)
+SEGMENT_END, BATTERY_EMPTY, STOP_TIME, SPEED_REACHED, NON_FINITE, REPEATS, MERGES, FLAT_OUT = range(8)
 
 # ode3 tableau, written as Simulink's rt_ODE3 applies it (h * B[i][j])
 _B10, _B21, _B30, _B31, _B32 = 1.0 / 2.0, 3.0 / 4.0, 2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0
@@ -267,7 +269,7 @@ def _regenerate(p, motor, omega, available, b1, b2, a):
 def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
-    Returns v, a, dv/dt, dI/dt, P, omega, T, eta. a_del is the Unit Delay output (legacy) or
+    Returns v, a, dv/dt, dI/dt, P, omega, T, eta, accelerator pedal. a_del is the Unit Delay output (legacy) or
     the starting guess of the instant load transfer and the brake split's load transfer
     (corrected). P: the motors' electrical power (legacy), the cells' power (corrected). governed: the corrected
     cut-off limit may act (False while locating the arrival at v_cut).
@@ -325,28 +327,30 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
         power = terminal / p[BATTERY_EFFICIENCY] if terminal > 0.0 else terminal * p[BATTERY_EFFICIENCY]
     pushed_below = v_state <= 0.0 and not a > 0.0
     dv = 0.0 if (pushed_below or (at_limit and a >= 0.0)) else a  # limited integrator
-    return v, a, dv, di, power, omega, torque, eta
+    return v, a, dv, di, power, omega, torque, eta, acc
 
 
 @njit(**_JIT)
 def _step(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, dt, a_del, governed):
     """One Bogacki-Shampine step of size dt from (t; v0, i0, x0, e0) (L §2).
 
-    Returns the new state (v, I, x, E) and the outputs v, a, omega, T, eta, P at the start of
-    the step (stage 0, the major-step outputs). The states live in registers; evaluate is
-    inlined here, its one call site per stage.
+    Returns the new v and I, the increments of x and E (x1 = x0 + dx, as the ode3 update adds
+    them), the outputs v, a, omega, T, eta, P at the start of the step (stage 0, the major-step
+    outputs), whether the accelerator was fully down at all three stages, and the largest
+    stage speed. The states live in registers; evaluate is inlined here, its one call site per
+    stage.
     """
-    v, a, dv0, di0, pw0, omega, torque, eta = evaluate(p, motor, cyc_t, cyc_v, t, v0, i0, a_del, governed)
+    v, a, dv0, di0, pw0, omega, torque, eta, acc0 = evaluate(p, motor, cyc_t, cyc_v, t, v0, i0, a_del, governed)
     hb = dt * _B10
-    vs1, _, dv1, di1, pw1, _, _, _ = evaluate(p, motor, cyc_t, cyc_v, t + hb, v0 + dv0 * hb, i0 + di0 * hb,
-                                              a_del, governed)
+    vs1, _, dv1, di1, pw1, _, _, _, acc1 = evaluate(p, motor, cyc_t, cyc_v, t + hb, v0 + dv0 * hb,
+                                                    i0 + di0 * hb, a_del, governed)
     hb = dt * _B21
-    vs2, _, dv2, di2, pw2, _, _, _ = evaluate(p, motor, cyc_t, cyc_v, t + hb, v0 + dv1 * hb, i0 + di1 * hb,
-                                              a_del, governed)
+    vs2, _, dv2, di2, pw2, _, _, _, acc2 = evaluate(p, motor, cyc_t, cyc_v, t + hb, v0 + dv1 * hb,
+                                                    i0 + di1 * hb, a_del, governed)
     hb0, hb1, hb2 = dt * _B30, dt * _B31, dt * _B32
     return (v0 + (dv0 * hb0 + dv1 * hb1 + dv2 * hb2), i0 + (di0 * hb0 + di1 * hb1 + di2 * hb2),
-            x0 + (v * hb0 + vs1 * hb1 + vs2 * hb2), e0 + (pw0 * hb0 + pw1 * hb1 + pw2 * hb2),
-            v, a, omega, torque, eta, pw0)
+            v * hb0 + vs1 * hb1 + vs2 * hb2, pw0 * hb0 + pw1 * hb1 + pw2 * hb2,
+            v, a, omega, torque, eta, pw0, acc0 == 1.0 and acc1 == 1.0 and acc2 == 1.0, max(v, vs1, vs2))
 
 
 @njit(**_JIT)
@@ -364,7 +368,8 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
     i_evt, x_evt, e_evt = i0, x0, e0
     for _ in range(_EVENT_ITERATIONS):
         tau = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
-        v_evt, i_evt, x_evt, e_evt = _step(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, tau, a_del, free)[:4]
+        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, tau, a_del, free)[:4]
+        x_evt, e_evt = x0 + dx, e0 + de
         g = v_evt - v_cut
         if abs(g) <= 1e-13 * v_cut or hi - lo <= 1e-13 * h:
             break
@@ -378,7 +383,60 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
             if side == 1:
                 g_lo *= 0.5
             side = 1
-    return _step(p, motor, cyc_t, cyc_v, t + tau, v_cut, i_evt, x_evt, e_evt, h - tau, a_del, not free)[:4]
+    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, v_cut, i_evt, x_evt, e_evt, h - tau, a_del, not free)[:4]
+    return v1, i1, x_evt + dx, e_evt + de
+
+
+@njit(**_JIT)
+def _flat_out_for_good(p, cyc_t, i_now, v_bound):
+    """Whether a legacy cycle run at full throttle, at the cycle of speeds it repeats (none above
+    v_bound, any stage), keeps the accelerator fully down at every later stage.
+
+    With no anti-windup I gains at least D - v_bound * T a lap (D: the cycle's distance, T its
+    period; the stage weights integrate the piecewise-linear cycle exactly), so it never falls
+    below I_now - v_bound * (T + h), and the pedal u = kp (v_ref - v) + ki I >= -kp v_bound +
+    ki (I_now - v_bound (T + h)). Both with margins for rounding.
+    """
+    period = cyc_t[cyc_t.size - 1]
+    gains = p[CYCLE_DISTANCE] * (1.0 - 1e-6) - v_bound * period > 0.0
+    pedal = p[KI] * (i_now * (1.0 - 1e-6) - v_bound * (period + p[H])) - p[KP] * v_bound
+    return gains and pedal >= 1.0 + 1e-9
+
+
+@njit(**_JIT)
+def replay_flat_out(p, cyc_t, cyc_v, s, k, k_stop, n_max, cycle):
+    """Continue a legacy cycle run that ended with FLAT_OUT at step k: its steps repeat those of
+    ``cycle`` (the log of steps k - P .. k - 1, P = s[PERIOD]; step k repeats step k - P), so
+    each later step's outputs and increments are the cycle's, and x and E are summed step by
+    step as the simulation sums them (the same numbers). Applies run_segment's stop rules and
+    its speed error. Returns (the last step, its code); s holds its bookkeeping, s[X], s[E] its
+    x and E; n_max bounds the steps replayed (then SEGMENT_END).
+    """
+    h = p[H]
+    period = cycle.shape[1]
+    x, e = s[X], s[E]  # of step k
+    for n in range(1, n_max + 1):
+        q = (n - 1) % period  # step k + n - 1, whose increments lead to step k + n
+        x, e = x + cycle[LOG_DX, q], e + cycle[LOG_DE, q]
+        m = k + n
+        q = n % period
+        v, t = cycle[LOG_V, q], m * h
+        s[SPEED_ERROR] = max(s[SPEED_ERROR], abs(v - cycle_speed(cyc_t, cyc_v, p[CYCLE_SCALE], t)))
+        code = SEGMENT_END
+        if p[BATTERY_STOP] != 0.0 and p[E_USEFUL] - e <= 0.0:
+            code = BATTERY_EMPTY  # as run_segment
+            frac = (p[E_USEFUL] - s[E_PREV]) / (e - s[E_PREV]) if e > s[E_PREV] else 1.0
+            s[X_END] = s[X_PREV] + frac * (x - s[X_PREV])
+            s[T_END] = t - h * (1.0 - frac)
+        elif v >= p[V_STOP]:
+            code = SPEED_REACHED
+        elif m >= k_stop:
+            code = STOP_TIME
+        s[V_PREV], s[X_PREV], s[E_PREV] = v, x, e
+        s[X], s[E] = x, e
+        if code != SEGMENT_END:
+            return m, code
+    return k + n_max, SEGMENT_END
 
 
 @njit(**_JIT)
@@ -396,6 +454,10 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     segment ends with MERGES before step j (1 <= j < ref's length) when the fed-back state
     (v, I, a_del) there equals that of step j of ref to the relative tolerance: from there the
     lap repeats the one before. Only j steps are logged, and s is the state of step j.
+    With p[WATCH_WINDUP] (legacy cycle runs), the segment ends with FLAT_OUT at a step whose
+    (v, a_del) repeats that of an earlier one (the same search) while every stage since had the
+    accelerator fully down and stays so for good (_flat_out_for_good): the steps repeat from
+    there (replay_flat_out); s[PERIOD] is the distance, those steps all in this log.
     With p[STOP_ON_REPEAT] (autonomous runs only: no cycle), the run also ends with REPEATS
     at the first major step whose fed-back state (v, I, a_del) equals, bit for bit, that of the
     previous step or of an earlier one (Brent's cycle search); s[PERIOD] is then the distance
@@ -405,6 +467,7 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     h = p[H]
     corrected = p[CORRECTED] != 0.0
     watch = p[STOP_ON_REPEAT] != 0.0
+    windup = p[WATCH_WINDUP] != 0.0
     merge, merge_tol = p[MERGE_TOL] > 0.0, p[MERGE_TOL]
     for j in range(n_steps):
         k = k_first + j
@@ -422,13 +485,16 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         # ode3 to t_{k+1}, computed up front (discarded if the run ends at step k); the Unit
         # Delay keeps a_{k-1} through the minor stages (L §2)
         below_limit = corrected and v0 < p[V_CUT]
-        v1, i1, x1, e1, v, a, omega, torque, eta, power = _step(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h,
-                                                                a_del, not below_limit)
+        v1, i1, dx, de, v, a, omega, torque, eta, power, flat_out, v_stages = _step(
+            p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, not below_limit)
+        x1, e1 = x0 + dx, e0 + de
         if below_limit and v1 >= p[V_CUT]:
             v1, i1, x1, e1 = _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v1)
         log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v, a
         log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega, torque, eta
         log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j], log[LOG_I, j] = power, e0, x0, i0
+        log[LOG_DX, j], log[LOG_DE, j] = dx, de
+        s[STAGE_V_MAX] = max(s[STAGE_V_MAX], v_stages)
         # discrete updates: running maximum, first major step at/above the mark (L §5), how far
         # the car is off its cycle
         s[V_MAX] = max(s[V_MAX], v)
@@ -449,17 +515,26 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
             code = SPEED_REACHED
         elif k >= k_stop:
             code = STOP_TIME
-        elif watch:
-            if v0 == s[LAST_V] and i0 == s[LAST_I] and a_del == s[LAST_A]:
-                code, s[PERIOD] = REPEATS, 1.0  # a fixed point, found at once
-            elif v0 == s[SEEN_V] and i0 == s[SEEN_I] and a_del == s[SEEN_A]:
-                code, s[PERIOD] = REPEATS, s[SEEN_STEPS]
-            elif s[SEEN_STEPS] == s[SEEN_POWER]:  # Brent: look again from here, twice as long
-                s[SEEN_V], s[SEEN_I], s[SEEN_A] = v0, i0, a_del
-                s[SEEN_POWER] *= 2.0
-                s[SEEN_STEPS] = 0.0
-            s[SEEN_STEPS] += 1.0
-            s[LAST_V], s[LAST_I], s[LAST_A] = v0, i0, a_del
+        elif watch or windup:
+            if windup and not flat_out:  # off full throttle: look again once it is flat out
+                s[LAST_V] = s[SEEN_V] = math.nan
+                s[SEEN_POWER], s[SEEN_STEPS] = 1.0, 0.0
+            else:
+                fed_i = 0.0 if windup else i0  # flat out, I no longer feeds back
+                period = 0.0
+                if v0 == s[LAST_V] and fed_i == s[LAST_I] and a_del == s[LAST_A]:
+                    period = 1.0  # a fixed point, found at once
+                elif v0 == s[SEEN_V] and fed_i == s[SEEN_I] and a_del == s[SEEN_A]:
+                    period = s[SEEN_STEPS]
+                # (a flat-out cycle counts once its steps are all in this segment's log)
+                if period > 0.0 and (not windup or (period <= j and _flat_out_for_good(p, cyc_t, i0, s[STAGE_V_MAX]))):
+                    code, s[PERIOD] = (FLAT_OUT if windup else REPEATS), period
+                elif s[SEEN_STEPS] == s[SEEN_POWER]:  # Brent: look again from here, twice as long
+                    s[SEEN_V], s[SEEN_I], s[SEEN_A] = v0, fed_i, a_del
+                    s[SEEN_POWER] *= 2.0
+                    s[SEEN_STEPS] = 0.0
+                s[SEEN_STEPS] += 1.0
+                s[LAST_V], s[LAST_I], s[LAST_A] = v0, fed_i, a_del
         s[V_PREV], s[X_PREV], s[E_PREV] = v, x0, e0
         s[A_DEL] = a
         if code != SEGMENT_END:

@@ -61,8 +61,10 @@ added in one jump (energy and distance of the repeated lap), which reproduces th
 (tested to 1e-9). The last lap then starts from the repeated state, so it is the last simulated
 lap shifted in time, energy and distance: it is replayed from that lap's log instead of being
 simulated again (the stop step and the interpolated end located on the shifted log), unless the
-run would not end within it (then it is simulated). A run whose state does not repeat (a legacy
-car winding up its integrator) is simulated in full. Corrected runs accept the repeat to 1e-6,
+run would not end within it (then it is simulated). A legacy car whose PI driver winds up for
+good (too slow for the cycle: the accelerator then stays down, and the steps repeat a cycle) is
+replayed from there, step by step and exactly (``_replay_flat_out``); a run whose state does
+not repeat otherwise is simulated in full. Corrected runs accept the repeat to 1e-6,
 and merge a lap into the one before as soon as their states (v, I, a_del) agree to 1e-6 at the
 same point of the lap: the rest of the lap is the rest of the one before, shifted
 (``_merge_lap``). A range run's trace is its first lap (what figures read); the kernel keeps
@@ -299,7 +301,8 @@ class RangeRun(_Run):
     0; end_time: when the run ended [s] (corrected: interpolated); speed_error: the largest
     |v - v_cycle| over every simulated and replayed step [m/s] (how well the car followed the
     cycle); end_speed: the speed at the last step [m/s]; laps_merged: 1 when a lap was finished
-    as the lap before (corrected, see _merge_lap), else 0. The trace holds the first lap from rest
+    as the lap before (corrected, see _merge_lap), else 0; steps_flat_out: the steps replayed
+    once a legacy car's PI had wound up for good (see _replay_flat_out). The trace holds the first lap from rest
     and the step at its end (what the figures and the continuous-torque check read), not the
     whole run.
     """
@@ -317,6 +320,7 @@ class RangeRun(_Run):
     end_speed: float
     laps_replayed: int = 0
     laps_merged: int = 0
+    steps_flat_out: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -510,6 +514,7 @@ class _Outcome:
     laps_skipped: int = 0
     laps_replayed: int = 0
     laps_merged: int = 0
+    steps_flat_out: int = 0
 
     @property
     def stop_reason(self) -> str:
@@ -557,6 +562,8 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     previous = log = last_lap = None
     tolerance = _REPEAT_TOL_CORRECTED if p[_k.CORRECTED] else _REPEAT_TOL
     merging = bool(lap_steps and jump and p[_k.CORRECTED])
+    if cycle is not None and jump and not p[_k.CORRECTED] and p[_k.USE_DRIVER]:
+        p[_k.WATCH_WINDUP], p[_k.CYCLE_DISTANCE] = 1.0, cycle.distance
     while simulated < max_steps:
         n = min(chunk, max_steps - simulated)
         keeping = keep is None or kept < keep
@@ -573,6 +580,8 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
             kept += done
         k += done
         simulated += done
+        if out.code == _k.FLAT_OUT:
+            log = _replay_flat_out(p, s, k - 1, log, k_stop, max_steps - simulated, cyc_t, cyc_v, out)
         if out.code == _k.MERGES:
             rest, out.code = _merge_lap(p, s, k, done, ref, previous, k_stop, max_steps - simulated, cyc_t, cyc_v)
             if keep is None:
@@ -606,6 +615,25 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     out.speed_error = float(s[_k.SPEED_ERROR]) if cycle is not None else math.nan
     out.trace = Trace.from_log(np.concatenate(head, axis=1)[:, :keep])
     return out
+
+
+def _replay_flat_out(p, s, k: int, log: np.ndarray, k_stop: int, budget: int, cyc_t, cyc_v,
+                     out: _Outcome) -> np.ndarray:
+    """Finish a legacy cycle run that is flat out for good from step k on (the last of log,
+    which holds the steps it repeats: see the kernel's FLAT_OUT) by replaying them, exactly.
+
+    Returns the log column of the run's last step (as a one-column log) and sets out.code; a
+    replay cut by its budget (100 x the simulation's) is reported as the step limit.
+    """
+    period = int(s[_k.PERIOD])
+    cycle = np.ascontiguousarray(log[:, -1 - period:-1])  # steps k - P .. k - 1
+    last, out.code = _k.replay_flat_out(p, cyc_t, cyc_v, s, k, k_stop, 100 * budget, cycle)
+    if out.code == _k.SEGMENT_END:
+        out.code = _STEP_LIMIT
+    end = cycle[:, (last - k) % period].copy()
+    end[_k.LOG_T], end[_k.LOG_E], end[_k.LOG_X] = last * p[_k.H], s[_k.E], s[_k.X]
+    out.steps_flat_out = last - k
+    return end[:, None]
 
 
 def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k_stop: int, budget: int,
@@ -790,7 +818,8 @@ def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpola
                     energy_per_km=float(per_km), lap_energy=float(out.lap_energy),
                     lap_distance=float(out.lap_distance), laps_skipped=out.laps_skipped,
                     end_time=float(end_time), speed_error=out.speed_error, end_speed=float(out.end[_k.LOG_V]),
-                    laps_replayed=out.laps_replayed, laps_merged=out.laps_merged)
+                    laps_replayed=out.laps_replayed, laps_merged=out.laps_merged,
+                    steps_flat_out=out.steps_flat_out)
 
 
 # ------------------------------------------------------------------ corrected profile

@@ -44,8 +44,8 @@ def test_legacy_sweep_rows_are_unchanged(tmp_path, monkeypatch):
 
 def test_the_sample_takes_every_path():
     """Max runs that end on a repeat of their state and on the battery; slope runs that end on
-    a repeat; range runs that jump laps and replay the last one, and ones that never repeat
-    (a car winding up its PI driver, simulated in full)."""
+    a repeat; range runs that jump laps and replay the last one, ones whose PI driver winds up
+    for good (replayed flat out), and ones that never repeat (simulated in full)."""
     m = bevgraph.load(SWEEP, "legacy", cache=False)
     seen = set()
     for values in itertools.product(*AXES.values()):
@@ -56,6 +56,6 @@ def test_the_sample_takes_every_path():
         seen.add(("slope", m.value("slope_run").stop_reason))
         run_ = m.value("range_run")
         seen.add(("range", "jumped and replayed" if run_.laps_skipped and run_.laps_replayed else
-                  "simulated in full" if not run_.laps_skipped else "jumped"))
+                  "flat out" if run_.steps_flat_out else "simulated in full" if not run_.laps_skipped else "jumped"))
     assert {("max", "repeats"), ("max", "battery"), ("slope", "repeats"), ("range", "jumped and replayed"),
-            ("range", "simulated in full")} <= seen
+            ("range", "flat out"), ("range", "simulated in full")} <= seen

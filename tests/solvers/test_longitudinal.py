@@ -149,6 +149,19 @@ def test_legacy_lap_jump_matches_full_run(motors, us06, label, motor, kwargs, ti
         assert fast.lap_distance == pytest.approx(us06.distance, rel=1e-9)  # integral of e over a lap is 0
 
 
+@pytest.mark.parametrize("battery_kwh", [30.0, 110.0])
+def test_wound_up_legacy_run_replayed_flat_out_exactly(motors, us06, battery_kwh):
+    """Motor A at drive ratio 10 tops out at 69 km/h, below US06's mean speed: the legacy PI
+    winds up until the accelerator stays down for good, and the run then repeats a cycle of
+    steps. Replaying that cycle gives the full simulation's numbers exactly."""
+    veh = design("FWD1", drive_ratio=10.0, battery_kwh=battery_kwh)
+    fast = legacy_range_run(veh, motors["A"], us06, 0.1)
+    full = legacy_range_run(veh, motors["A"], us06, 0.1, periodic=False)
+    assert fast.steps_flat_out > 0 and full.steps_flat_out == 0 and fast.laps_skipped == 0
+    assert (fast.range, fast.energy_used, fast.end_time, fast.speed_error, fast.end_speed, fast.stop_reason) == (
+        full.range, full.energy_used, full.end_time, full.speed_error, full.end_speed, full.stop_reason)
+
+
 @pytest.mark.parametrize("legacy, motor, kwargs", [
     (True, "A", {}), (False, "A", {}), (False, "B", dict(configuration="RWD2", drive_ratio=8.0, battery_kwh=75.0)),
     (True, "C", dict(configuration="AWD4", drive_ratio=10.0, battery_kwh=120.0)),
