@@ -388,6 +388,23 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
 
 
 @njit(**_JIT)
+def _stop_code(p, s, k, k_stop, t, v, x, e):
+    """The stop rules at major step k (t, its speed v, x and E): the first step with no useful
+    energy left (L §6; X_END and T_END interpolated from the step before), the stop speed, the
+    stop step; else SEGMENT_END."""
+    if p[BATTERY_STOP] != 0.0 and p[E_USEFUL] - e <= 0.0:
+        frac = (p[E_USEFUL] - s[E_PREV]) / (e - s[E_PREV]) if e > s[E_PREV] else 1.0
+        s[X_END] = s[X_PREV] + frac * (x - s[X_PREV])
+        s[T_END] = t - p[H] * (1.0 - frac)
+        return BATTERY_EMPTY
+    if v >= p[V_STOP]:
+        return SPEED_REACHED
+    if k >= k_stop:
+        return STOP_TIME
+    return SEGMENT_END
+
+
+@njit(**_JIT)
 def _flat_out_for_good(p, cyc_t, i_now, v_bound):
     """Whether a legacy cycle run at full throttle, at the cycle of speeds it repeats (none above
     v_bound, any stage), keeps the accelerator fully down at every later stage.
@@ -422,16 +439,7 @@ def replay_flat_out(p, cyc_t, cyc_v, s, k, k_stop, n_max, cycle):
         q = n % period
         v, t = cycle[LOG_V, q], m * h
         s[SPEED_ERROR] = max(s[SPEED_ERROR], abs(v - cycle_speed(cyc_t, cyc_v, p[CYCLE_SCALE], t)))
-        code = SEGMENT_END
-        if p[BATTERY_STOP] != 0.0 and p[E_USEFUL] - e <= 0.0:
-            code = BATTERY_EMPTY  # as run_segment
-            frac = (p[E_USEFUL] - s[E_PREV]) / (e - s[E_PREV]) if e > s[E_PREV] else 1.0
-            s[X_END] = s[X_PREV] + frac * (x - s[X_PREV])
-            s[T_END] = t - h * (1.0 - frac)
-        elif v >= p[V_STOP]:
-            code = SPEED_REACHED
-        elif m >= k_stop:
-            code = STOP_TIME
+        code = _stop_code(p, s, m, k_stop, t, v, x, e)
         s[V_PREV], s[X_PREV], s[E_PREV] = v, x, e
         s[X], s[E] = x, e
         if code != SEGMENT_END:
@@ -503,19 +511,11 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         if math.isnan(s[T_MARK]) and v >= p[V_MARK]:
             s[T_MARK] = t
             s[T_MARK_INTERP] = t - h * (v - p[V_MARK]) / (v - s[V_PREV])
-        code = SEGMENT_END
         if not (math.isfinite(v0) and math.isfinite(i0) and math.isfinite(e0)):
             code = NON_FINITE
-        elif p[BATTERY_STOP] != 0.0 and p[E_USEFUL] - e0 <= 0.0:
-            code = BATTERY_EMPTY  # first major step with remaining <= 0 (L §6)
-            frac = (p[E_USEFUL] - s[E_PREV]) / (e0 - s[E_PREV]) if e0 > s[E_PREV] else 1.0
-            s[X_END] = s[X_PREV] + frac * (x0 - s[X_PREV])
-            s[T_END] = t - h * (1.0 - frac)
-        elif v >= p[V_STOP]:
-            code = SPEED_REACHED
-        elif k >= k_stop:
-            code = STOP_TIME
-        elif watch or windup:
+        else:
+            code = _stop_code(p, s, k, k_stop, t, v, x0, e0)
+        if code == SEGMENT_END and (watch or windup):
             if windup and not flat_out:  # off full throttle: look again once it is flat out
                 s[LAST_V] = s[SEEN_V] = math.nan
                 s[SEEN_POWER], s[SEEN_STEPS] = 1.0, 0.0
