@@ -98,7 +98,8 @@ def _cycle_time(cyc_t, t):
 def cycle_speed(cyc_t, cyc_v, scale, t):
     """The cycle's speed at time t [s] of a repeated run, as ``np.interp(np.fmod(t, period),
     time, speed)`` computes it, to the last bit (its slope form; first and last values held):
-    what the tracking error compares the car with, here and for a replayed lap."""
+    what the tracking error compares the car with, here and for a replayed lap. (The driver's
+    _reference interpolates in the lookup block's form, which rounds differently.)"""
     tau = _cycle_time(cyc_t, t)
     n = cyc_t.size
     if tau <= cyc_t[0]:
@@ -332,8 +333,8 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
 
 
 @njit(**_JIT)
-def _step(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, dt, a_del, governed):
-    """One Bogacki-Shampine step of size dt from (t; v0, i0, x0, e0) (L §2).
+def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed):
+    """One Bogacki-Shampine step of size dt from (t; v0, i0) (L §2); x and E do not feed back.
 
     Returns the new v and I, the increments of x and E (x1 = x0 + dx, as the ode3 update adds
     them), the outputs v, a, omega, T, eta, P at the start of the step (stage 0, the major-step
@@ -375,13 +376,13 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
     """
     v_cut = p[V_CUT]
     # governed False, then True, as run-time values: literal ones would make numba compile _step,
-    # and the plant inlined in it, once more for each (4.6 s of compile time instead of 9-11 s)
+    # and the plant inlined in it, once more for each (seconds of compile time)
     free = v_cut < 0.0
     lo, g_lo, hi, g_hi, tau, side = 0.0, v0 - v_cut, h, v_end - v_cut, h, 0
     i_evt, x_evt, e_evt = i0, x0, e0
     for _ in range(_EVENT_ITERATIONS):
         tau = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
-        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, tau, a_del, free)[:4]
+        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, v0, i0, tau, a_del, free)[:4]
         x_evt, e_evt = x0 + dx, e0 + de
         g = v_evt - v_cut
         if abs(g) <= 1e-13 * v_cut or hi - lo <= 1e-13 * h:
@@ -396,7 +397,7 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
             if side == 1:
                 g_lo *= 0.5
             side = 1
-    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, v_cut, i_evt, x_evt, e_evt, h - tau, a_del, not free)[:4]
+    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, v_cut, i_evt, h - tau, a_del, not free)[:4]
     return v1, i1, x_evt + dx, e_evt + de
 
 
@@ -461,7 +462,8 @@ def replay_flat_out(p, cyc_t, cyc_v, s, k, k_stop, n_max, cycle):
 
 
 @njit(**_JIT)
-def _same(a, b, tolerance):
+def same(a, b, tolerance):
+    """a and b agree to the relative tolerance (of the larger, and at least an absolute one)."""
     return abs(a - b) <= tolerance * max(1.0, abs(a), abs(b))
 
 
@@ -500,14 +502,14 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         v0, i0, x0, e0 = s[V], s[I], s[X], s[E]
         a_del = s[A_DEL]
         # (ref's logged v is the state v too: the corrected state is clamped to 0 .. v_cut)
-        if (merge and 1 <= j < ref.shape[1] and _same(v0, ref[LOG_V, j], merge_tol)
-                and _same(i0, ref[LOG_I, j], merge_tol) and _same(a_del, ref[LOG_A, j - 1], merge_tol)):
+        if (merge and 1 <= j < ref.shape[1] and same(v0, ref[LOG_V, j], merge_tol)
+                and same(i0, ref[LOG_I, j], merge_tol) and same(a_del, ref[LOG_A, j - 1], merge_tol)):
             return j, MERGES
         # ode3 to t_{k+1}, computed up front (discarded if the run ends at step k); the Unit
         # Delay keeps a_{k-1} through the minor stages (L §2)
         below_limit = corrected and v0 < p[V_CUT]
         v1, i1, dx, de, v, a, omega, torque, eta, power, flat_out, v_stages = _step(
-            p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, not below_limit)
+            p, motor, cyc_t, cyc_v, t, v0, i0, h, a_del, not below_limit)
         x1, e1 = x0 + dx, e0 + de
         if below_limit and v1 >= p[V_CUT]:
             v1, i1, x1, e1 = _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v1)

@@ -649,10 +649,7 @@ def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k
     rest = before[:, j:]
     replay, code = _replay_lap(p, s, k, rest, k_stop, budget)
     if replay is None:
-        replay, code = rest.copy(), _k.SEGMENT_END
-        replay[_k.LOG_T] = (k + np.arange(rest.shape[1])) * p[_k.H]
-        replay[_k.LOG_E] = s[_k.E] + (rest[_k.LOG_E] - rest[_k.LOG_E, 0])
-        replay[_k.LOG_X] = s[_k.X] + (rest[_k.LOG_X] - rest[_k.LOG_X, 0])
+        replay, code = _shifted(p, s, k, rest), _k.SEGMENT_END
         s[_k.E] += boundary[_k.E] - rest[_k.LOG_E, 0]
         s[_k.X] += boundary[_k.X] - rest[_k.LOG_X, 0]
         s[_k.E_PREV], s[_k.X_PREV], s[_k.V_PREV] = replay[_k.LOG_E, -1], replay[_k.LOG_X, -1], replay[_k.LOG_V, -1]
@@ -663,8 +660,9 @@ def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k
 
 
 def _repeats(a: np.ndarray, b: np.ndarray, tolerance: float) -> bool:
-    """The states that feed back (v, I, a_del) match at two lap boundaries, to a relative tolerance."""
-    return all(abs(a[i] - b[i]) <= tolerance * max(1.0, abs(a[i]), abs(b[i])) for i in (_k.V, _k.I, _k.A_DEL))
+    """The states that feed back (v, I, a_del) match at two lap boundaries, to a relative
+    tolerance (the kernel's test of a lap merge)."""
+    return all(_k.same(a[i], b[i], tolerance) for i in (_k.V, _k.I, _k.A_DEL))
 
 
 def _skip_laps(p, s, k: int, out: _Outcome, lap_steps: int, k_stop: int) -> int:
@@ -701,8 +699,8 @@ def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int):
     re-simulation only where E_useful - E_k is within such rounding (~1e-6 J) of 0.
     """
     h = p[_k.H]
-    e_lap, x_lap = lap[_k.LOG_E], lap[_k.LOG_X]
-    energy = s[_k.E] + (e_lap - e_lap[0])  # lap differences: exact (Sterbenz) or one rounding
+    e_lap = lap[_k.LOG_E]
+    energy = s[_k.E] + (e_lap - e_lap[0])  # as _shifted
     steps = k + np.arange(lap.shape[1])
     battery = (p[_k.E_USEFUL] - energy <= 0.0) if p[_k.BATTERY_STOP] != 0.0 else np.zeros(steps.size, bool)
     speed = lap[_k.LOG_V] >= p[_k.V_STOP]  # never within the repeated lap, kept for the rule order
@@ -710,8 +708,8 @@ def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int):
     j = int(np.argmax(ends))
     if not ends[j] or j >= budget:
         return None, None
-    distance = s[_k.X] + (x_lap[:j + 1] - x_lap[0])
-    energy = energy[:j + 1]
+    log = _shifted(p, s, k, lap[:, :j + 1])
+    distance, energy = log[_k.LOG_X], log[_k.LOG_E]
     e_prev = energy[j - 1] if j > 0 else s[_k.E_PREV]
     x_prev = distance[j - 1] if j > 0 else s[_k.X_PREV]
     if battery[j]:  # as run_segment
@@ -724,10 +722,18 @@ def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int):
     s[_k.X], s[_k.E] = distance[j], energy[j]
     s[_k.V_PREV], s[_k.X_PREV], s[_k.E_PREV] = lap[_k.LOG_V, j], distance[j], energy[j]
     s[_k.A_DEL] = lap[_k.LOG_A, j]
-    log = lap[:, :j + 1].copy()
-    log[_k.LOG_T] = steps[:j + 1] * h  # t_k = k * h, as the kernel
-    log[_k.LOG_E], log[_k.LOG_X] = energy, distance
     return log, code
+
+
+def _shifted(p, s, k: int, lap: np.ndarray) -> np.ndarray:
+    """A copy of lap's log moved to start at step k from the state s: times k h, (k+1) h ...
+    (t_k = k * h, as the kernel), energy and distance shifted to s's (lap differences: exact,
+    Sterbenz, or one rounding)."""
+    log = lap.copy()
+    log[_k.LOG_T] = (k + np.arange(lap.shape[1])) * p[_k.H]
+    log[_k.LOG_E] = s[_k.E] + (lap[_k.LOG_E] - lap[_k.LOG_E, 0])
+    log[_k.LOG_X] = s[_k.X] + (lap[_k.LOG_X] - lap[_k.LOG_X, 0])
+    return log
 
 
 def _lap_steps(cycle: DriveCycle, time_step: float) -> int | None:
