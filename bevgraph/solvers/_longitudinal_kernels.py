@@ -30,7 +30,9 @@ from numba import njit
  V_CUT, KP, KI, V_REF, V_MARK, V_STOP, E_USEFUL, USE_DRIVER, USE_CYCLE, CORRECTED, BATTERY_STOP,
  F0, F1, BRAKE_TOTAL, BRAKE_DRIVEN_SHARE, REGEN_FRACTION, REGEN_GAIN, MOTORS_PER_AXLE, AUX_POWER,
  BATTERY_EFFICIENCY, STOP_ON_REPEAT, CYCLE_SCALE, MERGE_TOL, WATCH_WINDUP, CYCLE_DISTANCE,
- N_PARAMS) = range(45)
+ FZ1_STATIC, FZ2_STATIC, LOAD_TRANSFER, N_PARAMS) = range(48)
+# (FZ*_STATIC: normal_loads(p, 0.0); LOAD_TRANSFER: M_H / WHEELBASE [kg], the load moved per unit
+# acceleration: the corrected plant's constants, set with the rest of p)
 
 # ---- the motor tuple: (peak speeds, peak torques, map speeds, map torques, efficiency table,
 # scales), scales[SCALE_*] = (N-1) / span of each breakpoint grid (see _locate)
@@ -75,6 +77,12 @@ def _bracket(bp, x, scale):
 
 
 @njit(**_JIT)
+def _per_unit(x, d):
+    """x / d, with no division where d is 1 (the 1 s spacing of drive cycles: x / 1 is x, bit for bit)."""
+    return x if d == 1.0 else x / d
+
+
+@njit(**_JIT)
 def _locate(bp, x, scale):
     """Prelookup with clipping (L §4.2): index and fraction; (N-2, 1) at or above the last point
     (and for NaN)."""
@@ -84,14 +92,30 @@ def _locate(bp, x, scale):
     if not x < bp[n - 1]:
         return n - 2, 1.0
     i = _bracket(bp, x, scale)
-    return i, (x - bp[i]) / (bp[i + 1] - bp[i])
+    return i, _per_unit(x - bp[i], bp[i + 1] - bp[i])
 
 
 @njit(**_JIT)
 def _cycle_time(cyc_t, t):
-    """Time into the lap [s]: t mod period (the same for 0 <= t < period: fmod is exact)."""
+    """Time into the lap [s]: t mod period, exactly as fmod (t >= 0).
+
+    For a whole-number period (every 1 Hz cycle) t - q * period is the exact remainder, q =
+    floor(t / period) corrected by one where the quotient rounded: q * period is exact and,
+    for q >= 1, so is the subtraction (Sterbenz). It is a few times faster than fmod, which
+    four look-ups a step call on every lap after the first.
+    """
     period = cyc_t[cyc_t.size - 1]
-    return t if t < period else np.fmod(t, period)
+    if t < period:
+        return t
+    q = math.floor(t / period)
+    if period != math.floor(period) or q * period >= 2.0 ** 53:
+        return np.fmod(t, period)
+    tau = t - q * period
+    if tau < 0.0:
+        tau += period
+    elif tau >= period:
+        tau -= period
+    return tau
 
 
 @njit(**_JIT)
@@ -109,7 +133,7 @@ def cycle_speed(cyc_t, cyc_v, scale, t):
     j = _bracket(cyc_t, tau, scale)
     if cyc_t[j] == tau:
         return cyc_v[j]
-    slope = (cyc_v[j + 1] - cyc_v[j]) / (cyc_t[j + 1] - cyc_t[j])
+    slope = _per_unit(cyc_v[j + 1] - cyc_v[j], cyc_t[j + 1] - cyc_t[j])
     return slope * (tau - cyc_t[j]) + cyc_v[j]
 
 
@@ -166,9 +190,9 @@ def normal_loads(p, a_load):
 
 
 @njit(**_JIT)
-def _acceleration(p, d1, d2, a_load, moving, drag):
-    """Vehicle acceleration [m/s^2] with the normal loads of acceleration a_load (L §4.4-4.5)."""
-    fz1, fz2 = normal_loads(p, a_load)
+def _acceleration(p, d1, d2, loads, moving, drag):
+    """Vehicle acceleration [m/s^2] with the normal loads (fz1, fz2) [N] (L §4.4-4.5)."""
+    fz1, fz2 = loads
     f1 = min(max(d1, -p[MU] * fz1), p[MU] * fz1)
     f2 = min(max(d2, -p[MU] * fz2), p[MU] * fz2)
     roll = p[ROLL] * (fz1 + fz2) if moving else 0.0
@@ -189,8 +213,8 @@ def _instant_acceleration(p, d1, d2, moving, drag, guess):
     repeat if the regimes at the solution differ (a monotone piecewise-linear root, so this
     settles in one or two passes).
     """
-    z1, z2 = normal_loads(p, 0.0)
-    k = p[M_H] / p[WHEELBASE]  # load transfer per unit acceleration [kg]
+    z1, z2 = p[FZ1_STATIC], p[FZ2_STATIC]
+    k = p[LOAD_TRANSFER]
     mu = p[MU]
     resist = (p[ROLL] * (z1 + z2) if moving else 0.0) + drag + p[GRADE_FORCE]
     s1, s2 = _regime(d1, mu * (z1 - k * guess)), _regime(d2, mu * (z2 + k * guess))
@@ -198,7 +222,7 @@ def _instant_acceleration(p, d1, d2, moving, drag, guess):
     for _ in range(_REGIME_PASSES):
         f1 = s1 * mu * z1 if s1 != 0.0 else d1
         f2 = s2 * mu * z2 if s2 != 0.0 else d2
-        a = (f1 + f2 - resist) * p[MASS_EFF_INV] / (1.0 - mu * k * (s2 - s1) * p[MASS_EFF_INV])
+        a = _per_unit((f1 + f2 - resist) * p[MASS_EFF_INV], 1.0 - mu * k * (s2 - s1) * p[MASS_EFF_INV])
         n1, n2 = _regime(d1, mu * (z1 - k * a)), _regime(d2, mu * (z2 + k * a))
         if n1 == s1 and n2 == s2:
             break
@@ -222,17 +246,19 @@ def drive_for_force(target, limit_front, limit_rear, front_on, rear_on):
 
 
 @njit(**_JIT)
-def _brake_split(p, demand, a_guess):
+def _brake_split(p, demand, loads):
     """Brake force on the front and rear axle [N] (>= 0) for the pedal's total demand [N].
 
     AWD: half on each axle. One driven axle: BRAKE_DRIVEN_SHARE of the demand on it, up to
-    its traction limit at the normal loads of a_guess (the brake controller moves the excess
-    to the other axle, as an electronic brake-force distribution does); the other axle takes
-    the rest.
+    its traction limit at the normal loads (fz1, fz2) [N] of the guessed acceleration (the
+    brake controller moves the excess to the other axle, as an electronic brake-force
+    distribution does); the other axle takes the rest.
     """
     if p[FRONT_ON] != 0.0 and p[REAR_ON] != 0.0:
         return 0.5 * demand, 0.5 * demand
-    fz1, fz2 = normal_loads(p, a_guess)
+    if demand == 0.0:
+        return 0.0, 0.0  # (what the split gives for no demand)
+    fz1, fz2 = loads
     grip = p[MU] * (fz1 if p[FRONT_ON] != 0.0 else fz2)
     driven = min(p[BRAKE_DRIVEN_SHARE] * demand, max(grip, 0.0))
     other = demand - driven
@@ -268,12 +294,12 @@ def _regenerate(p, motor, omega, available, b1, b2, a):
 
 
 @njit(inline="always", **_JIT)
-def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
+def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
     Returns v, a, dv/dt, dI/dt, P, omega, T, eta, accelerator pedal. a_del is the Unit Delay output (legacy) or
     the starting guess of the instant load transfer and the brake split's load transfer
-    (corrected). P: the motors' electrical power (legacy), the cells' power (corrected). governed: the corrected
+    (corrected), loads = normal_loads(p, a_del) (the same for the three stages of a step). P: the motors' electrical power (legacy), the cells' power (corrected). governed: the corrected
     cut-off limit may act (False while locating the arrival at v_cut).
     """
     corrected = p[CORRECTED] != 0.0
@@ -299,7 +325,7 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
     if corrected:
         if v > 0.0:
             drag += p[F0] + p[F1] * v  # the road-load curve (ROLL is 0)
-        b1, b2 = _brake_split(p, -p[BRAKE_TOTAL] * brk, a_del)
+        b1, b2 = _brake_split(p, -p[BRAKE_TOTAL] * brk, loads)
         d1 = p[FRONT_ON] * drive - b1
         d2 = p[REAR_ON] * drive - b2
     else:
@@ -311,13 +337,13 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, governed):
         a = _instant_acceleration(p, d1, d2, v > 0.0, drag, a_del)
         if at_limit and a > 0.0:
             # held at the cut-off: the torque that balances the road load (static loads, a = 0)
-            fz1, fz2 = normal_loads(p, 0.0)
+            fz1, fz2 = p[FZ1_STATIC], p[FZ2_STATIC]
             resist = p[ROLL] * (fz1 + fz2) + drag + p[GRADE_FORCE]
             torque = drive_for_force(resist, p[MU] * fz1, p[MU] * fz2, p[FRONT_ON] != 0.0,
                                      p[REAR_ON] != 0.0) / p[DRIVE_GAIN]
             a = 0.0
     else:
-        a = _acceleration(p, d1, d2, a_del, v > 0.0, drag)  # loads from the Unit Delay
+        a = _acceleration(p, d1, d2, loads, v > 0.0, drag)  # loads from the Unit Delay
     if corrected and brk < 0.0 and p[REGEN_FRACTION] > 0.0 and v > 0.0:
         torque, eta, power = _regenerate(p, motor, omega, peak, b1, b2, a)
     else:
@@ -346,6 +372,7 @@ def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed):
     v = a = omega = torque = eta = vs1 = vs2 = 0.0
     flat_out = True
     ts, vs, i_s = t, v0, i0
+    loads = normal_loads(p, a_del)
     for stage in range(3):
         if stage == 1:
             hb = dt * _B10
@@ -353,7 +380,7 @@ def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed):
         elif stage == 2:
             hb = dt * _B21
             ts, vs, i_s = t + hb, v0 + dv1 * hb, i0 + di1 * hb
-        v_out, a_out, dv, di, pw, om, tq, et, acc = evaluate(p, motor, cyc_t, cyc_v, ts, vs, i_s, a_del, governed)
+        v_out, a_out, dv, di, pw, om, tq, et, acc = evaluate(p, motor, cyc_t, cyc_v, ts, vs, i_s, a_del, loads, governed)
         flat_out = flat_out and acc == 1.0
         if stage == 0:
             v, a, omega, torque, eta, dv0, di0, pw0 = v_out, a_out, om, tq, et, dv, di, pw

@@ -467,6 +467,8 @@ def _params(vehicle: Vehicle, motor: MotorMap, time_step: float, *, grade: float
     p[_k.USE_DRIVER], p[_k.USE_CYCLE] = float(driver), float(cycle)
     p[_k.CORRECTED] = float(corrected)
     p[_k.BATTERY_STOP] = float(battery_stop)
+    p[_k.FZ1_STATIC], p[_k.FZ2_STATIC] = _k.normal_loads(p, 0.0)
+    p[_k.LOAD_TRANSFER] = p[_k.M_H] / p[_k.WHEELBASE]
     if not corrected:
         if veh.corrected_only:
             raise SimulationError("the legacy runs have no road-load curve, regeneration, auxiliary load or "
@@ -842,9 +844,10 @@ def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
     p[_k.OMEGA_MAX] = math.inf  # the cut-off is the separate bound; up to it the curve holds
     motor_arrays = _motor_arrays(motor)
     cyc_t, cyc_v = _NO_CYCLE
+    static_loads = (p[_k.FZ1_STATIC], p[_k.FZ2_STATIC])  # the loads at a = 0, the guess
 
     def surplus(v: float) -> float:  # full-throttle acceleration [m/s^2], v > 0
-        return _k.evaluate(p, motor_arrays, cyc_t, cyc_v, 0.0, v, 0.0, 0.0, False)[1]
+        return _k.evaluate(p, motor_arrays, cyc_t, cyc_v, 0.0, v, 0.0, 0.0, static_loads, False)[1]
 
     v_cut = cutoff_speed(vehicle, motor)
     speeds = np.append(motor.peak_speed[motor.peak_speed < motor.max_speed] * vehicle.tyre_radius
@@ -914,7 +917,7 @@ def slope_check(vehicle: Vehicle, motor: MotorMap, *, grade: float = 0.12, speed
     force (as much as traction allows), against continuous_fraction x peak torque.
     """
     p = _params(vehicle, motor, 1.0, grade=grade, corrected=True)
-    fz_front, fz_rear = _k.normal_loads(p, 0.0)
+    fz_front, fz_rear = p[_k.FZ1_STATIC], p[_k.FZ2_STATIC]
     required = (p[_k.ROLL] * (fz_front + fz_rear) + p[_k.F0] + p[_k.F1] * speed + p[_k.DRAG] * speed**2
                 + p[_k.GRADE_FORCE])
     mu, front, rear = p[_k.MU], vehicle.front_driven, vehicle.rear_driven

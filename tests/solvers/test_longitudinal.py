@@ -218,7 +218,7 @@ def test_drag_limited_top_speed_is_a_root(motors):
     assert corrected.speed == pytest.approx(legacy.top_speed, rel=1e-6)
     p = lon._params(veh, motors["B"], 1.0)
     surplus = lon._k.evaluate(p, lon._motor_arrays(motors["B"]), *lon._NO_CYCLE, 0.0, corrected.speed, 0.0, 0.0,
-                              False)[1]
+                              lon._k.normal_loads(p, 0.0), False)[1]
     assert abs(surplus) < 1e-9
 
 
@@ -352,3 +352,16 @@ def test_bad_vehicle():
 def test_bad_step_budget(motors):
     with pytest.raises(SimulationError):
         legacy_max_run(design(), motors["A"], 0.05, max_steps=0)
+
+
+@pytest.mark.parametrize("period", [600.0, 1369.0, 600.5])
+def test_cycle_time_is_fmod_exactly(period):
+    """The kernels' time into the lap is np.fmod's, bit for bit (whole-number periods take the
+    exact remainder t - q * period; others fmod itself), at the major and stage times of long
+    runs and just below and at multiples of the period."""
+    cyc_t = np.append(np.arange(0.0, math.floor(period)), period)
+    steps = np.arange(0, 2_000_000, 7, dtype=float)
+    times = np.concatenate([steps * h + b * h for h in (0.1, 0.05, 0.02) for b in (0.0, 0.5, 0.75)]
+                           + [np.arange(1, 10_000) * period, np.nextafter(np.arange(1, 10_000) * period, 0.0)])
+    got = np.array([lon._k._cycle_time(cyc_t, t) for t in times[::97]])
+    assert np.array_equal(got, np.fmod(times[::97], period))
