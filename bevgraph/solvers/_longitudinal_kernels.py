@@ -35,8 +35,9 @@ from numba import njit
 # acceleration: the corrected plant's constants, set with the rest of p)
 
 # ---- the motor tuple: (peak speeds, peak torques, map speeds, map torques, efficiency table,
-# scales), scales[SCALE_*] = (N-1) / span of each breakpoint grid (see _locate)
-SCALE_PEAK_SPEED, SCALE_MAP_SPEED, SCALE_MAP_TORQUE = range(3)
+# scales), scales[SCALE_*] = (N-1) / span of the map's breakpoint grids (see _locate; the
+# peak-torque curve's look-up starts from the last index instead: see _locate_near)
+SCALE_MAP_SPEED, SCALE_MAP_TORQUE = range(2)
 
 # ---- state vector s: the continuous states, the memories and the bookkeeping of the run
 # (the repeat watch: LAST_* the fed-back state of the previous step, SEEN_* the one Brent's
@@ -64,16 +65,27 @@ _EVENT_ITERATIONS = 60  # regula falsi iterations locating the arrival at the cu
 
 
 @njit(**_JIT)
-def _bracket(bp, x, scale):
-    """Index i with bp[i] <= x < bp[i+1], for bp[0] < x < bp[-1]. scale = (N-1) / (bp[-1] - bp[0])
-    places the first guess, then a walk: O(1) on the (near-)uniform grids of maps and cycles,
-    and no division."""
-    i = min(int((x - bp[0]) * scale), bp.size - 2)
+def _walk(bp, x, i):
+    """Index i with bp[i] <= x < bp[i+1], for bp[0] < x < bp[-1], walking from the index i."""
     while bp[i] > x:
         i -= 1
     while bp[i + 1] <= x:
         i += 1
     return i
+
+
+@njit(**_JIT)
+def _first_guess(bp, x, scale):
+    """Where _bracket starts: scale = (N-1) / (bp[-1] - bp[0]) places x on a uniform grid with no
+    division (0 outside the grid)."""
+    return min(int((x - bp[0]) * scale), bp.size - 2) if bp[0] < x < bp[bp.size - 1] else 0
+
+
+@njit(**_JIT)
+def _bracket(bp, x, scale):
+    """Index i with bp[i] <= x < bp[i+1], for bp[0] < x < bp[-1]: O(1) on the (near-)uniform grids
+    of maps and cycles."""
+    return _walk(bp, x, _first_guess(bp, x, scale))
 
 
 @njit(**_JIT)
@@ -83,16 +95,23 @@ def _per_unit(x, d):
 
 
 @njit(**_JIT)
-def _locate(bp, x, scale):
+def _locate_near(bp, x, hint):
     """Prelookup with clipping (L §4.2): index and fraction; (N-2, 1) at or above the last point
-    (and for NaN)."""
+    (and for NaN). The walk starts at hint (0 <= hint <= N-2): where x moves little from one
+    call to the next, the index and the interval's ends need not wait for x."""
     n = bp.size
     if x <= bp[0]:
         return 0, 0.0
     if not x < bp[n - 1]:
         return n - 2, 1.0
-    i = _bracket(bp, x, scale)
+    i = _walk(bp, x, hint)
     return i, _per_unit(x - bp[i], bp[i + 1] - bp[i])
+
+
+@njit(**_JIT)
+def _locate(bp, x, scale):
+    """_locate_near from the uniform-grid guess (see _first_guess)."""
+    return _locate_near(bp, x, _first_guess(bp, x, scale))
 
 
 @njit(**_JIT)
@@ -149,13 +168,19 @@ def speed_error(cyc_t, cyc_v, scale, time, speed):
 @njit(**_JIT)
 def peak_torque(motor, omega, omega_max):
     """Available torque [N*m]: the peak curve with end values held, exactly 0 above omega_max."""
-    peak_w, peak_t, scales = motor[0], motor[1], motor[5]
+    return _peak_torque_near(motor, omega, omega_max, 0)[0]
+
+
+@njit(**_JIT)
+def _peak_torque_near(motor, omega, omega_max, hint):
+    """peak_torque, and the curve's interval index, its walk starting at hint (see _locate_near)."""
+    peak_w, peak_t = motor[0], motor[1]
     if not -omega >= -omega_max:  # the legacy switch compares -omega with -omega_max
-        return 0.0
+        return 0.0, hint
     if omega >= peak_w[peak_w.size - 1]:
-        return peak_t[peak_t.size - 1]
-    i, f = _locate(peak_w, omega, scales[SCALE_PEAK_SPEED])
-    return (peak_t[i + 1] - peak_t[i]) * f + peak_t[i]
+        return peak_t[peak_t.size - 1], hint
+    i, f = _locate_near(peak_w, omega, hint)
+    return (peak_t[i + 1] - peak_t[i]) * f + peak_t[i], i
 
 
 @njit(**_JIT)
@@ -294,13 +319,17 @@ def _regenerate(p, motor, omega, available, b1, b2, a):
 
 
 @njit(inline="always", **_JIT)
-def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed):
+def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed, hint):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
-    Returns v, a, dv/dt, dI/dt, P, omega, T, eta, accelerator pedal. a_del is the Unit Delay output (legacy) or
-    the starting guess of the instant load transfer and the brake split's load transfer
-    (corrected), loads = normal_loads(p, a_del) (the same for the three stages of a step). P: the motors' electrical power (legacy), the cells' power (corrected). governed: the corrected
-    cut-off limit may act (False while locating the arrival at v_cut).
+    Returns v, a, dv/dt, dI/dt, P, omega, T, eta, accelerator pedal, and the peak-torque curve's
+    interval index. a_del is the Unit Delay output (legacy) or the starting guess of the
+    instant load transfer and the brake split's load transfer (corrected), loads =
+    normal_loads(p, a_del) (the same for the three stages of a step). P: the motors'
+    electrical power (legacy), the cells' power (corrected). governed: the corrected cut-off
+    limit may act (False while locating the arrival at v_cut). hint: the curve's index at the
+    last evaluation, where its look-up starts (the look-up is on the path from v to dv/dt; the
+    index and the interval's ends then need not wait for omega: 14 % of a legacy step).
     """
     corrected = p[CORRECTED] != 0.0
     v = v_state if v_state > 0.0 else 0.0  # limited integrator: a state <= 0 reads as 0
@@ -318,7 +347,7 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed
         if corrected and (u >= 1.0 or u <= -1.0):
             di = 0.0  # C 10: no integration while the pedal command is saturated
     omega = p[OMEGA_MAX] if at_limit else v / p[WHEEL_RADIUS] * p[RATIO]
-    peak = peak_torque(motor, omega, p[OMEGA_MAX])
+    peak, hint = _peak_torque_near(motor, omega, p[OMEGA_MAX], hint)
     torque = acc * peak
     drive = torque * p[DRIVE_GAIN]
     drag = p[DRAG] * v * v
@@ -355,18 +384,19 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed
         power = terminal / p[BATTERY_EFFICIENCY] if terminal > 0.0 else terminal * p[BATTERY_EFFICIENCY]
     pushed_below = v_state <= 0.0 and not a > 0.0
     dv = 0.0 if (pushed_below or (at_limit and a >= 0.0)) else a  # limited integrator
-    return v, a, dv, di, power, omega, torque, eta, acc
+    return v, a, dv, di, power, omega, torque, eta, acc, hint
 
 
 @njit(**_JIT)
-def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed):
+def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed, hint):
     """One Bogacki-Shampine step of size dt from (t; v0, i0) (L §2); x and E do not feed back.
 
     Returns the new v and I, the increments of x and E (x1 = x0 + dx, as the ode3 update adds
     them), the outputs v, a, omega, T, eta, P at the start of the step (stage 0, the major-step
-    outputs), whether the accelerator was fully down at all three stages, and the largest
-    stage speed. The states live in registers. The plant is inlined at its one call site, in
-    the stage loop: three call sites cost 2 s more of compiling for 4 % less run time.
+    outputs), whether the accelerator was fully down at all three stages, the largest stage
+    speed, and the peak-torque index for the next step (hint: see evaluate). The states live
+    in registers. The plant is inlined at its one call site, in the stage loop: three call
+    sites cost 2 s more of compiling for 4 % less run time.
     """
     dv0 = di0 = pw0 = dv1 = di1 = pw1 = dv2 = di2 = pw2 = 0.0
     v = a = omega = torque = eta = vs1 = vs2 = 0.0
@@ -380,7 +410,8 @@ def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed):
         elif stage == 2:
             hb = dt * _B21
             ts, vs, i_s = t + hb, v0 + dv1 * hb, i0 + di1 * hb
-        v_out, a_out, dv, di, pw, om, tq, et, acc = evaluate(p, motor, cyc_t, cyc_v, ts, vs, i_s, a_del, loads, governed)
+        v_out, a_out, dv, di, pw, om, tq, et, acc, hint = evaluate(p, motor, cyc_t, cyc_v, ts, vs, i_s, a_del,
+                                                                   loads, governed, hint)
         flat_out = flat_out and acc == 1.0
         if stage == 0:
             v, a, omega, torque, eta, dv0, di0, pw0 = v_out, a_out, om, tq, et, dv, di, pw
@@ -391,7 +422,7 @@ def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed):
     hb0, hb1, hb2 = dt * _B30, dt * _B31, dt * _B32
     return (v0 + (dv0 * hb0 + dv1 * hb1 + dv2 * hb2), i0 + (di0 * hb0 + di1 * hb1 + di2 * hb2),
             v * hb0 + vs1 * hb1 + vs2 * hb2, pw0 * hb0 + pw1 * hb1 + pw2 * hb2,
-            v, a, omega, torque, eta, pw0, flat_out, max(v, vs1, vs2))
+            v, a, omega, torque, eta, pw0, flat_out, max(v, vs1, vs2), hint)
 
 
 @njit(**_JIT)
@@ -409,7 +440,7 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
     i_evt, x_evt, e_evt = i0, x0, e0
     for _ in range(_EVENT_ITERATIONS):
         tau = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
-        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, v0, i0, tau, a_del, free)[:4]
+        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, v0, i0, tau, a_del, free, 0)[:4]
         x_evt, e_evt = x0 + dx, e0 + de
         g = v_evt - v_cut
         if abs(g) <= 1e-13 * v_cut or hi - lo <= 1e-13 * h:
@@ -424,7 +455,7 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
             if side == 1:
                 g_lo *= 0.5
             side = 1
-    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, v_cut, i_evt, h - tau, a_del, not free)[:4]
+    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, v_cut, i_evt, h - tau, a_del, not free, 0)[:4]
     return v1, i1, x_evt + dx, e_evt + de
 
 
@@ -519,6 +550,7 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     watch = p[STOP_ON_REPEAT] != 0.0
     windup = p[WATCH_WINDUP] != 0.0
     merge, merge_tol = p[MERGE_TOL] > 0.0, p[MERGE_TOL]
+    hint = 0
     for j in range(n_steps):
         k = k_first + j
         t = k * h
@@ -535,8 +567,8 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         # ode3 to t_{k+1}, computed up front (discarded if the run ends at step k); the Unit
         # Delay keeps a_{k-1} through the minor stages (L §2)
         below_limit = corrected and v0 < p[V_CUT]
-        v1, i1, dx, de, v, a, omega, torque, eta, power, flat_out, v_stages = _step(
-            p, motor, cyc_t, cyc_v, t, v0, i0, h, a_del, not below_limit)
+        v1, i1, dx, de, v, a, omega, torque, eta, power, flat_out, v_stages, hint = _step(
+            p, motor, cyc_t, cyc_v, t, v0, i0, h, a_del, not below_limit, hint)
         x1, e1 = x0 + dx, e0 + de
         if below_limit and v1 >= p[V_CUT]:
             v1, i1, x1, e1 = _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v1)

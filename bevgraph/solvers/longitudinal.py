@@ -413,8 +413,7 @@ def _grid_scale(breakpoints: np.ndarray) -> float:
 
 def _motor_arrays(motor: MotorMap):
     """The kernels' motor tuple (see _longitudinal_kernels)."""
-    scales = np.empty(3)
-    scales[_k.SCALE_PEAK_SPEED] = _grid_scale(motor.peak_speed)
+    scales = np.empty(2)
     scales[_k.SCALE_MAP_SPEED] = _grid_scale(motor.map_speed)
     scales[_k.SCALE_MAP_TORQUE] = _grid_scale(motor.map_torque)
     return (motor.peak_speed, motor.peak_torque, motor.map_speed, motor.map_torque, motor.efficiency,
@@ -847,7 +846,7 @@ def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
     static_loads = (p[_k.FZ1_STATIC], p[_k.FZ2_STATIC])  # the loads at a = 0, the guess
 
     def surplus(v: float) -> float:  # full-throttle acceleration [m/s^2], v > 0
-        return _k.evaluate(p, motor_arrays, cyc_t, cyc_v, 0.0, v, 0.0, 0.0, static_loads, False)[1]
+        return _k.evaluate(p, motor_arrays, cyc_t, cyc_v, 0.0, v, 0.0, 0.0, static_loads, False, 0)[1]
 
     v_cut = cutoff_speed(vehicle, motor)
     speeds = np.append(motor.peak_speed[motor.peak_speed < motor.max_speed] * vehicle.tyre_radius
