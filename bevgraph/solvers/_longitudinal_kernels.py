@@ -520,6 +520,36 @@ def replay_flat_out(p, cyc_t, cyc_v, s, k, k_stop, n_max, cycle):
 
 
 @njit(**_JIT)
+def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, n_max, lap, first):
+    """Where a run that repeats a lap ends within it: the steps k, k + 1 ... of the run are those
+    of lap from column first on, shifted to start from s's x and E (at step k) as _shifted
+    moves them. Applies run_segment's stop rules (_stop_code: X_END and T_END interpolated as
+    there) to the first n_max of them. Returns (steps up to and including the stop, code,
+    their largest |v - v_cycle|); code SEGMENT_END when the run does not end there (then the
+    steps are all the lap's from first, and s is as it was).
+    """
+    h = p[H]
+    e_prev, x_prev = s[E_PREV], s[X_PREV]
+    worst = 0.0
+    n = lap.shape[1] - first
+    for j in range(n):
+        c = first + j
+        m = k + j
+        t = m * h
+        e = s[E] + (lap[LOG_E, c] - lap[LOG_E, first])
+        x = s[X] + (lap[LOG_X, c] - lap[LOG_X, first])
+        v = lap[LOG_V, c]
+        worst = max(worst, abs(v - cycle_speed(cyc_t, cyc_v, p[CYCLE_SCALE], t)))
+        if j < n_max:
+            code = _stop_code(p, s, m, k_stop, t, v, x, e)
+            if code != SEGMENT_END:
+                return j + 1, code, worst
+            s[E_PREV], s[X_PREV] = e, x  # the interpolation's step before
+    s[E_PREV], s[X_PREV] = e_prev, x_prev
+    return n, SEGMENT_END, worst
+
+
+@njit(**_JIT)
 def same(a, b, tolerance):
     """a and b agree to the relative tolerance (of the larger, and at least an absolute one)."""
     return abs(a - b) <= tolerance * max(1.0, abs(a), abs(b))

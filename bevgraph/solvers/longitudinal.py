@@ -528,14 +528,15 @@ _NO_REF = np.empty((_k.N_LOG, 0))  # no lap to merge with
 
 def _scratch_log(n: int, slot: int) -> np.ndarray:
     """A log buffer of n steps that this thread reuses (two slots: the lap being run and the
-    one before, which it may merge with), for the laps whose trace is not kept: a fresh
-    buffer of megabytes per lap cost as much as simulating it, in page faults."""
+    one before, which it may merge with), for the steps whose log is not kept as it is: a fresh
+    buffer of megabytes per lap cost as much as simulating it, in page faults. C-contiguous
+    whatever n (a prefix of a flat buffer), so the kernels see one array type."""
     buffers = getattr(_scratch, "logs", None)
     if buffers is None:
-        buffers = _scratch.logs = [np.empty((_k.N_LOG, 0)), np.empty((_k.N_LOG, 0))]
-    if buffers[slot].shape[1] < n:
-        buffers[slot] = np.empty((_k.N_LOG, n))
-    return buffers[slot][:, :n]
+        buffers = _scratch.logs = [np.empty(0), np.empty(0)]
+    if buffers[slot].size < _k.N_LOG * n:
+        buffers[slot] = np.empty(_k.N_LOG * n)
+    return buffers[slot][:_k.N_LOG * n].reshape(_k.N_LOG, n)
 
 
 def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | None = None,
@@ -558,7 +559,10 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     p[_k.CYCLE_SCALE] = _grid_scale(cyc_t)
     s = _initial_state()
     chunk = lap_steps or _CHUNK
-    k, simulated, kept, head, slot = 0, 0, 0, [], 0
+    k, simulated, slot = 0, 0, 0
+    head = []  # keep None: the log of every chunk
+    kept = np.empty((_k.N_LOG, keep)) if keep is not None else None  # else the first keep steps
+    n_kept = 0
     out = _Outcome(s, None, _STEP_LIMIT)
     previous = log = last_lap = None
     tolerance = _REPEAT_TOL_CORRECTED if p[_k.CORRECTED] else _REPEAT_TOL
@@ -567,28 +571,33 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
         p[_k.WATCH_WINDUP], p[_k.CYCLE_DISTANCE] = 1.0, cycle.distance
     while simulated < max_steps:
         n = min(chunk, max_steps - simulated)
-        keeping = keep is None or kept < keep
-        if keeping:
-            log = np.empty((_k.N_LOG, n))
-        else:
-            log, slot = _scratch_log(n, slot), 1 - slot
+        if keep is None:
+            buffer = np.empty((_k.N_LOG, n))
+        else:  # the kept steps are copied out of a reused buffer
+            buffer, slot = _scratch_log(n, slot), 1 - slot
         ref = last_lap if merging and last_lap is not None and math.isnan(out.lap_energy) else _NO_REF
         p[_k.MERGE_TOL] = tolerance if ref.shape[1] else 0.0
-        done, out.code = _k.run_segment(p, motor_arrays, cyc_t, cyc_v, s, k, n, k_stop, log, ref)
-        log = log[:, :done]
-        if keeping:
+        done, out.code = _k.run_segment(p, motor_arrays, cyc_t, cyc_v, s, k, n, k_stop, buffer, ref)
+        log = buffer[:, :done]
+        if keep is None:
             head.append(log)
-            kept += done
+        elif n_kept < keep:
+            m = min(done, keep - n_kept)
+            kept[:, n_kept:n_kept + m] = log[:, :m]
+            n_kept += m
         k += done
         simulated += done
         if out.code == _k.FLAT_OUT:
             log = _replay_flat_out(p, s, k - 1, log, k_stop, max_steps - simulated, cyc_t, cyc_v, out)
         if out.code == _k.MERGES:
-            rest, out.code = _merge_lap(p, s, k, done, ref, previous, k_stop, max_steps - simulated, cyc_t, cyc_v)
+            rest = ref.shape[1] - done
+            into = buffer[:, done:done + rest] if keep is not None and buffer.shape[1] >= done + rest else None
+            tail, out.code = _merge_lap(p, s, k, done, ref, previous, k_stop, max_steps - simulated,
+                                        cyc_t, cyc_v, into, whole=keep is None)
             if keep is None:
-                head.append(rest)
-            log = np.concatenate((log, rest), axis=1)
-            k += rest.shape[1]
+                head.append(tail)
+            log = buffer[:, :done + rest] if tail is into else np.concatenate((log, tail), axis=1)
+            k += rest  # (the run may end within them: then k is not read)
             out.laps_merged = 1
         if out.code != _k.SEGMENT_END:
             break
@@ -597,13 +606,12 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
                 out.lap_energy, out.lap_distance = s[_k.E] - previous[_k.E], s[_k.X] - previous[_k.X]
                 k = _skip_laps(p, s, k, out, lap_steps, k_stop)
                 if log.shape[1] == lap_steps:
-                    replay, code = _replay_lap(p, s, k, log, k_stop, max_steps - simulated)
+                    replay, code = _replay_lap(p, s, k, log, k_stop, max_steps - simulated, cyc_t, cyc_v,
+                                               whole=keep is None)
                     if replay is not None:
                         log = replay
                         if keep is None:
                             head.append(replay)
-                        s[_k.SPEED_ERROR] = max(s[_k.SPEED_ERROR], _k.speed_error(
-                            cyc_t, cyc_v, p[_k.CYCLE_SCALE], replay[_k.LOG_T], replay[_k.LOG_V]))
                         out.code, out.laps_replayed = code, 1
                         break
             previous = s.copy()
@@ -614,7 +622,7 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
         raise SimulationError(f"longitudinal run went non-finite at t = {log[_k.LOG_T, -1]:.6g} s")
     out.end = log[:, -1].copy()
     out.speed_error = float(s[_k.SPEED_ERROR]) if cycle is not None else math.nan
-    out.trace = Trace.from_log(np.concatenate(head, axis=1)[:, :keep])
+    out.trace = Trace.from_log(np.concatenate(head, axis=1) if keep is None else kept[:, :n_kept])
     return out
 
 
@@ -638,26 +646,25 @@ def _replay_flat_out(p, s, k: int, log: np.ndarray, k_stop: int, budget: int, cy
 
 
 def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k_stop: int, budget: int,
-               cyc_t, cyc_v) -> tuple[np.ndarray, int]:
+               cyc_t, cyc_v, into: np.ndarray | None, whole: bool) -> tuple[np.ndarray, int]:
     """Finish a lap whose state at step k, phase j of the lap, equals that of the lap before at
     phase j (``before``: that lap's log; ``boundary``: the state at its end) with the rest of
     the lap before, shifted in time, energy and distance.
 
-    If the run ends in that rest (``_replay_lap``'s stop rules), returns (its log up to the
-    stop, the stop code) with s at the stop; else (the rest's log, SEGMENT_END) with s at the
-    end of the lap: the lap before's end state (v, I, a_del), so the lap boundaries repeat.
+    If the run ends in that rest (``_replay_lap``'s stop rules; whole: as there), returns (its
+    log up to the stop, the stop code) with s at the stop; else (the rest's log, written into
+    ``into`` when given, SEGMENT_END) with s at the end of the lap: the lap before's end state
+    (v, I, a_del), so the lap boundaries repeat.
     """
-    rest = before[:, j:]
-    replay, code = _replay_lap(p, s, k, rest, k_stop, budget)
-    if replay is None:
-        replay, code = _shifted(p, s, k, rest), _k.SEGMENT_END
-        s[_k.E] += boundary[_k.E] - rest[_k.LOG_E, 0]
-        s[_k.X] += boundary[_k.X] - rest[_k.LOG_X, 0]
-        s[_k.E_PREV], s[_k.X_PREV], s[_k.V_PREV] = replay[_k.LOG_E, -1], replay[_k.LOG_X, -1], replay[_k.LOG_V, -1]
-        s[_k.V], s[_k.I], s[_k.A_DEL] = boundary[_k.V], boundary[_k.I], boundary[_k.A_DEL]
-    s[_k.SPEED_ERROR] = max(s[_k.SPEED_ERROR], _k.speed_error(cyc_t, cyc_v, p[_k.CYCLE_SCALE], replay[_k.LOG_T],
-                                                            replay[_k.LOG_V]))
-    return replay, code
+    replay, code = _replay_lap(p, s, k, before, k_stop, budget, cyc_t, cyc_v, first=j, whole=whole)
+    if replay is not None:
+        return replay, code
+    rest = _shifted(p, s, k, before, j, before.shape[1], into=into)
+    s[_k.E] += boundary[_k.E] - before[_k.LOG_E, j]
+    s[_k.X] += boundary[_k.X] - before[_k.LOG_X, j]
+    s[_k.E_PREV], s[_k.X_PREV], s[_k.V_PREV] = rest[_k.LOG_E, -1], rest[_k.LOG_X, -1], rest[_k.LOG_V, -1]
+    s[_k.V], s[_k.I], s[_k.A_DEL] = boundary[_k.V], boundary[_k.I], boundary[_k.A_DEL]
+    return rest, _k.SEGMENT_END
 
 
 def _repeats(a: np.ndarray, b: np.ndarray, tolerance: float) -> bool:
@@ -684,56 +691,50 @@ def _skip_laps(p, s, k: int, out: _Outcome, lap_steps: int, k_stop: int) -> int:
     return k + j * lap_steps
 
 
-def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int):
-    """End the run on the lap that starts at step k from the boundary state s, replayed from lap.
+def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int, cyc_t, cyc_v, *, first: int = 0,
+                whole: bool = True):
+    """End the run on the lap that starts at step k from the boundary state s, replayed from lap
+    (from its column first on).
 
     lap is the log of the last simulated lap, which started from the state s repeats (v, I,
     a_del); the lap from s is that trajectory shifted to step k and by s's energy and distance.
-    The stop rules of run_segment are applied to the shifted log: the first step with no useful
-    energy left (with the same interpolation of X_END / T_END) or the stop step. Returns (log of
-    the replayed steps up to the stop, code), and leaves in s the bookkeeping of the stop step
-    (X, E, *_PREV, A_DEL, X_END, T_END; V and I stay those of the boundary); (None, None) and s
-    unchanged when the run would not end within the lap or the step budget (then simulate it).
+    The kernel's replay_lap applies run_segment's stop rules to the shifted steps. Returns (log
+    of the replayed steps up to the stop, or of the stop step alone unless whole, code), adds
+    their speed error and leaves in s the bookkeeping of the stop step (X, E, *_PREV, A_DEL,
+    X_END, T_END; V and I stay those of the boundary); (None, None) and s unchanged when the
+    run would not end within the lap or the step budget (then simulate it).
 
     The replayed energies E = E_s + (E_lap - E_lap[0]) round differently from a re-simulation
     (and the repeated state matches only to a tolerance), so the stop step could differ from a
     re-simulation only where E_useful - E_k is within such rounding (~1e-6 J) of 0.
     """
-    h = p[_k.H]
-    e_lap = lap[_k.LOG_E]
-    energy = s[_k.E] + (e_lap - e_lap[0])  # as _shifted
-    steps = k + np.arange(lap.shape[1])
-    battery = (p[_k.E_USEFUL] - energy <= 0.0) if p[_k.BATTERY_STOP] != 0.0 else np.zeros(steps.size, bool)
-    speed = lap[_k.LOG_V] >= p[_k.V_STOP]  # never within the repeated lap, kept for the rule order
-    ends = battery | speed | (steps >= k_stop)
-    j = int(np.argmax(ends))
-    if not ends[j] or j >= budget:
+    n, code, worst = _k.replay_lap(p, cyc_t, cyc_v, s, k, k_stop, budget, lap, first)
+    if code == _k.SEGMENT_END:
         return None, None
-    log = _shifted(p, s, k, lap[:, :j + 1])
-    distance, energy = log[_k.LOG_X], log[_k.LOG_E]
-    e_prev = energy[j - 1] if j > 0 else s[_k.E_PREV]
-    x_prev = distance[j - 1] if j > 0 else s[_k.X_PREV]
-    if battery[j]:  # as run_segment
-        code = _k.BATTERY_EMPTY
-        frac = (p[_k.E_USEFUL] - e_prev) / (energy[j] - e_prev) if energy[j] > e_prev else 1.0
-        s[_k.X_END] = x_prev + frac * (distance[j] - x_prev)
-        s[_k.T_END] = float(steps[j]) * h - h * (1.0 - frac)
-    else:
-        code = _k.SPEED_REACHED if speed[j] else _k.STOP_TIME
-    s[_k.X], s[_k.E] = distance[j], energy[j]
-    s[_k.V_PREV], s[_k.X_PREV], s[_k.E_PREV] = lap[_k.LOG_V, j], distance[j], energy[j]
-    s[_k.A_DEL] = lap[_k.LOG_A, j]
+    stop = first + n  # lap column after the stop step's
+    log = _shifted(p, s, k, lap, first, stop, start=first if whole else stop - 1)
+    s[_k.SPEED_ERROR] = max(s[_k.SPEED_ERROR], worst)
+    s[_k.X], s[_k.E] = log[_k.LOG_X, -1], log[_k.LOG_E, -1]
+    s[_k.V_PREV], s[_k.X_PREV], s[_k.E_PREV] = log[_k.LOG_V, -1], s[_k.X], s[_k.E]
+    s[_k.A_DEL] = log[_k.LOG_A, -1]
     return log, code
 
 
-def _shifted(p, s, k: int, lap: np.ndarray) -> np.ndarray:
-    """A copy of lap's log moved to start at step k from the state s: times k h, (k+1) h ...
-    (t_k = k * h, as the kernel), energy and distance shifted to s's (lap differences: exact,
-    Sterbenz, or one rounding)."""
-    log = lap.copy()
-    log[_k.LOG_T] = (k + np.arange(lap.shape[1])) * p[_k.H]
-    log[_k.LOG_E] = s[_k.E] + (lap[_k.LOG_E] - lap[_k.LOG_E, 0])
-    log[_k.LOG_X] = s[_k.X] + (lap[_k.LOG_X] - lap[_k.LOG_X, 0])
+def _shifted(p, s, k: int, lap: np.ndarray, first: int, end: int, *, start: int | None = None,
+             into: np.ndarray | None = None) -> np.ndarray:
+    """Lap's columns start .. end-1 (start: first unless given) of the lap replayed from its column
+    first at step k from the state s: times (k + c - first) h (t_k = k * h, as the kernel),
+    energy and distance shifted to s's (lap differences: exact, Sterbenz, or one rounding).
+    A copy, or written into ``into``."""
+    start = first if start is None else start
+    if into is None:
+        log = lap[:, start:end].copy()
+    else:
+        log = into
+        log[...] = lap[:, start:end]
+    log[_k.LOG_T] = (k + np.arange(start - first, end - first)) * p[_k.H]
+    log[_k.LOG_E] = s[_k.E] + (lap[_k.LOG_E, start:end] - lap[_k.LOG_E, first])
+    log[_k.LOG_X] = s[_k.X] + (lap[_k.LOG_X, start:end] - lap[_k.LOG_X, first])
     return log
 
 

@@ -174,7 +174,7 @@ def test_last_lap_replay_matches_simulation(motors, us06, monkeypatch, legacy, m
     run = (lambda: legacy_range_run(veh, motors[motor], us06, 0.05)) if legacy else \
         (lambda: range_run(veh, motors[motor], us06))
     fast = run()
-    monkeypatch.setattr(lon, "_replay_lap", lambda *args: (None, None))  # simulate the last lap
+    monkeypatch.setattr(lon, "_replay_lap", lambda *args, **kwargs: (None, None))  # simulate the last lap
     slow = run()
     assert fast.laps_replayed == 1 and slow.laps_replayed == 0 and fast.laps_skipped == slow.laps_skipped
     assert fast.stop_reason == slow.stop_reason == "battery"
