@@ -61,7 +61,8 @@ _B10, _B21, _B30, _B31, _B32 = 1.0 / 2.0, 3.0 / 4.0, 2.0 / 9.0, 1.0 / 3.0, 4.0 /
 # otherwise cost two atomic operations each per call (half the run time, measured).
 _JIT = dict(cache=True, error_model="numpy", _nrt=False)
 _REGIME_PASSES = 8  # bound on the regime updates of the instant load transfer
-_EVENT_ITERATIONS = 60  # regula falsi iterations locating the arrival at the cut-off speed
+_EVENT_ITERATIONS = 60  # regula falsi iterations locating a switch (cut-off arrival, windup)
+AUTO_WINDUP = -1  # evaluate's windup: the integrator stops by the pedal command
 
 
 @njit(**_JIT)
@@ -207,6 +208,19 @@ def _reference(p, cyc_t, cyc_v, t):
 
 
 @njit(**_JIT)
+def _saturation(u):
+    """Which limit the pedal command u is at: 1 (accelerator fully down), -1 (brake), else 0."""
+    return 1 if u >= 1.0 else (-1 if u <= -1.0 else 0)
+
+
+@njit(**_JIT)
+def _pedal_command(p, cyc_t, cyc_v, t, v_state, i_state):
+    """The corrected driver's u at (t; v, I), the speed read as the plant reads it (0 .. v_cut)."""
+    v = min(max(v_state, 0.0), p[V_CUT])
+    return p[KP] * (_reference(p, cyc_t, cyc_v, t) - v) + p[KI] * i_state
+
+
+@njit(**_JIT)
 def normal_loads(p, a_load):
     """Front and rear normal loads [N] at acceleration a_load (L §4.3)."""
     fz1 = (p[MG_COS_B] - p[MG_SIN_H] - p[M_H] * a_load) / p[WHEELBASE]
@@ -319,17 +333,19 @@ def _regenerate(p, motor, omega, available, b1, b2, a):
 
 
 @njit(inline="always", **_JIT)
-def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed, hint):
+def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed, hint, windup):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
-    Returns v, a, dv/dt, dI/dt, P, omega, T, eta, accelerator pedal, and the peak-torque curve's
-    interval index. a_del is the Unit Delay output (legacy) or the starting guess of the
+    Returns v, a, dv/dt, dI/dt, P, omega, T, eta, the pedal command u (1 with no driver: the
+    accelerator is fully down for u >= 1), and the peak-torque curve's interval index. a_del is the Unit Delay output (legacy) or the starting guess of the
     instant load transfer and the brake split's load transfer (corrected), loads =
     normal_loads(p, a_del) (the same for the three stages of a step). P: the motors'
     electrical power (legacy), the cells' power (corrected). governed: the corrected cut-off
     limit may act (False while locating the arrival at v_cut). hint: the curve's index at the
     last evaluation, where its look-up starts (the look-up is on the path from v to dv/dt; the
     index and the interval's ends then need not wait for omega: 14 % of a legacy step).
+    windup: whether the corrected integrator stops: AUTO_WINDUP by the pedal command (C 10), or
+    held at 0 (integrating) or 1 (stopped) through a step that locates the switch.
     """
     corrected = p[CORRECTED] != 0.0
     v = v_state if v_state > 0.0 else 0.0  # limited integrator: a state <= 0 reads as 0
@@ -337,17 +353,20 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed
     if at_limit:
         v = p[V_CUT]
     if p[USE_DRIVER] == 0.0:
-        acc, brk, di = 1.0, 0.0, 0.0
+        u, acc, brk, di = 1.0, 1.0, 0.0, 0.0
     else:
         e = _reference(p, cyc_t, cyc_v, t) - v
         u = p[KP] * e + p[KI] * i_state
         acc = min(max(u, 0.0), 1.0)
         brk = max(min(u, 0.0), -1.0)  # the brake pedal is negative (L §4.1)
         di = e
-        if corrected and (u >= 1.0 or u <= -1.0):
+        if corrected and (_saturation(u) != 0 if windup == AUTO_WINDUP else windup == 1):
             di = 0.0  # C 10: no integration while the pedal command is saturated
     omega = p[OMEGA_MAX] if at_limit else v / p[WHEEL_RADIUS] * p[RATIO]
-    peak, hint = _peak_torque_near(motor, omega, p[OMEGA_MAX], hint)
+    # corrected: the cut-off is the speed limit, not a torque switch; a free stage that overshoots
+    # v_cut reads the curve's end value, so the step reaches v_cut and the arrival is located
+    # (a zero there pulled the step back below v_cut, to hover under it as legacy chatters)
+    peak, hint = _peak_torque_near(motor, omega, math.inf if corrected else p[OMEGA_MAX], hint)
     torque = acc * peak
     drive = torque * p[DRIVE_GAIN]
     drag = p[DRAG] * v * v
@@ -384,23 +403,24 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed
         power = terminal / p[BATTERY_EFFICIENCY] if terminal > 0.0 else terminal * p[BATTERY_EFFICIENCY]
     pushed_below = v_state <= 0.0 and not a > 0.0
     dv = 0.0 if (pushed_below or (at_limit and a >= 0.0)) else a  # limited integrator
-    return v, a, dv, di, power, omega, torque, eta, acc, hint
+    return v, a, dv, di, power, omega, torque, eta, u, hint
 
 
 @njit(**_JIT)
-def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed, hint):
+def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed, hint, windup):
     """One Bogacki-Shampine step of size dt from (t; v0, i0) (L §2); x and E do not feed back.
 
     Returns the new v and I, the increments of x and E (x1 = x0 + dx, as the ode3 update adds
     them), the outputs v, a, omega, T, eta, P at the start of the step (stage 0, the major-step
     outputs), whether the accelerator was fully down at all three stages, the largest stage
-    speed, and the peak-torque index for the next step (hint: see evaluate). The states live
+    speed, the peak-torque index for the next step (hint, windup: see evaluate), the stage-0
+    pedal command and whether a stage's saturation differs from stage 0's. The states live
     in registers. The plant is inlined at its one call site, in the stage loop: three call
     sites cost 2 s more of compiling for 4 % less run time.
     """
     dv0 = di0 = pw0 = dv1 = di1 = pw1 = dv2 = di2 = pw2 = 0.0
     v = a = omega = torque = eta = vs1 = vs2 = 0.0
-    flat_out = True
+    flat_out, switched, u0 = True, False, 0.0
     ts, vs, i_s = t, v0, i0
     loads = normal_loads(p, a_del)
     for stage in range(3):
@@ -410,11 +430,12 @@ def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed, hint):
         elif stage == 2:
             hb = dt * _B21
             ts, vs, i_s = t + hb, v0 + dv1 * hb, i0 + di1 * hb
-        v_out, a_out, dv, di, pw, om, tq, et, acc, hint = evaluate(p, motor, cyc_t, cyc_v, ts, vs, i_s, a_del,
-                                                                   loads, governed, hint)
-        flat_out = flat_out and acc == 1.0
+        v_out, a_out, dv, di, pw, om, tq, et, u, hint = evaluate(p, motor, cyc_t, cyc_v, ts, vs, i_s, a_del,
+                                                                 loads, governed, hint, windup)
+        flat_out = flat_out and u >= 1.0
+        switched = switched or (stage > 0 and _saturation(u) != _saturation(u0))
         if stage == 0:
-            v, a, omega, torque, eta, dv0, di0, pw0 = v_out, a_out, om, tq, et, dv, di, pw
+            v, a, omega, torque, eta, dv0, di0, pw0, u0 = v_out, a_out, om, tq, et, dv, di, pw, u
         elif stage == 1:
             vs1, dv1, di1, pw1 = v_out, dv, di, pw
         else:
@@ -422,7 +443,7 @@ def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed, hint):
     hb0, hb1, hb2 = dt * _B30, dt * _B31, dt * _B32
     return (v0 + (dv0 * hb0 + dv1 * hb1 + dv2 * hb2), i0 + (di0 * hb0 + di1 * hb1 + di2 * hb2),
             v * hb0 + vs1 * hb1 + vs2 * hb2, pw0 * hb0 + pw1 * hb1 + pw2 * hb2,
-            v, a, omega, torque, eta, pw0, flat_out, max(v, vs1, vs2), hint)
+            v, a, omega, torque, eta, pw0, flat_out, max(v, vs1, vs2), hint, u0, switched)
 
 
 @njit(**_JIT)
@@ -440,7 +461,7 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
     i_evt, x_evt, e_evt = i0, x0, e0
     for _ in range(_EVENT_ITERATIONS):
         tau = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
-        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, v0, i0, tau, a_del, free, 0)[:4]
+        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, v0, i0, tau, a_del, free, 0, AUTO_WINDUP)[:4]
         x_evt, e_evt = x0 + dx, e0 + de
         g = v_evt - v_cut
         if abs(g) <= 1e-13 * v_cut or hi - lo <= 1e-13 * h:
@@ -455,7 +476,51 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
             if side == 1:
                 g_lo *= 0.5
             side = 1
-    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, v_cut, i_evt, h - tau, a_del, not free, 0)[:4]
+    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, v_cut, i_evt, h - tau, a_del, not free, 0,
+                           AUTO_WINDUP)[:4]
+    return v1, i1, x_evt + dx, e_evt + de
+
+
+@njit(**_JIT)
+def _switch_windup(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, governed, hint, side0, side1):
+    """Corrected step from (t; v0 ...) in which the pedal command moves from saturation side0 to
+    side1 (1 / 0 / -1, see _saturation): the integrator stops or restarts there (C 10), a jump
+    in dI/dt that a fixed step smears over the step (an error of e h in I, kept while it is
+    stopped). Locates the crossing of the limit (Illinois regula falsi on the sub-step length,
+    the integrator held as at the start) and finishes the step held as beyond it. Returns the
+    new (v, I, x, E), or None where the held step does not cross (then the free step stands).
+    """
+    limit = 1.0 if (side0 == 1 or side1 == 1) else -1.0
+    before = 1 if side0 != 0 else 0
+    after = 1 if side1 != 0 else 0
+    if side0 * side1 == -1:  # through both limits in one step: the first located, then free
+        after = AUTO_WINDUP
+    v_hi, i_hi = _step(p, motor, cyc_t, cyc_v, t, v0, i0, h, a_del, governed, hint, before)[:2]
+    lo, g_lo = 0.0, _pedal_command(p, cyc_t, cyc_v, t, v0, i0) - limit
+    hi, g_hi = h, _pedal_command(p, cyc_t, cyc_v, t + h, v_hi, i_hi) - limit
+    if not g_lo * g_hi < 0.0:
+        return None
+    tau, side = h, 0
+    v_evt, i_evt, x_evt, e_evt = v0, i0, x0, e0
+    for _ in range(_EVENT_ITERATIONS):
+        tau = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
+        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, v0, i0, tau, a_del, governed, hint, before)[:4]
+        x_evt, e_evt = x0 + dx, e0 + de
+        g = _pedal_command(p, cyc_t, cyc_v, t + tau, v_evt, i_evt) - limit
+        if abs(g) <= 1e-13 or hi - lo <= 1e-13 * h:
+            break
+        if (g < 0.0) == (g_lo < 0.0):
+            lo, g_lo = tau, g
+            if side == -1:
+                g_hi *= 0.5
+            side = -1
+        else:
+            hi, g_hi = tau, g
+            if side == 1:
+                g_lo *= 0.5
+            side = 1
+    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, v_evt, i_evt, h - tau, a_del, governed, hint,
+                           after)[:4]
     return v1, i1, x_evt + dx, e_evt + de
 
 
@@ -580,6 +645,7 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     watch = p[STOP_ON_REPEAT] != 0.0
     windup = p[WATCH_WINDUP] != 0.0
     merge, merge_tol = p[MERGE_TOL] > 0.0, p[MERGE_TOL]
+    locate_windup = corrected and p[USE_DRIVER] != 0.0
     hint = 0
     for j in range(n_steps):
         k = k_first + j
@@ -597,11 +663,19 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         # ode3 to t_{k+1}, computed up front (discarded if the run ends at step k); the Unit
         # Delay keeps a_{k-1} through the minor stages (L §2)
         below_limit = corrected and v0 < p[V_CUT]
-        v1, i1, dx, de, v, a, omega, torque, eta, power, flat_out, v_stages, hint = _step(
-            p, motor, cyc_t, cyc_v, t, v0, i0, h, a_del, not below_limit, hint)
+        v1, i1, dx, de, v, a, omega, torque, eta, power, flat_out, v_stages, hint, u0, switched = _step(
+            p, motor, cyc_t, cyc_v, t, v0, i0, h, a_del, not below_limit, hint, AUTO_WINDUP)
         x1, e1 = x0 + dx, e0 + de
         if below_limit and v1 >= p[V_CUT]:
+            # (a windup switch in the same step is left to the free step)
             v1, i1, x1, e1 = _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v1)
+        elif locate_windup:
+            side0, side1 = _saturation(u0), _saturation(_pedal_command(p, cyc_t, cyc_v, t + h, v1, i1))
+            if side0 != side1 or switched:
+                located = _switch_windup(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, not below_limit,
+                                         hint, side0, side1)
+                if located is not None:
+                    v1, i1, x1, e1 = located
         log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v, a
         log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega, torque, eta
         log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j], log[LOG_I, j] = power, e0, x0, i0

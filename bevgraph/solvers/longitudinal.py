@@ -847,7 +847,8 @@ def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
     static_loads = (p[_k.FZ1_STATIC], p[_k.FZ2_STATIC])  # the loads at a = 0, the guess
 
     def surplus(v: float) -> float:  # full-throttle acceleration [m/s^2], v > 0
-        return _k.evaluate(p, motor_arrays, cyc_t, cyc_v, 0.0, v, 0.0, 0.0, static_loads, False, 0)[1]
+        return _k.evaluate(p, motor_arrays, cyc_t, cyc_v, 0.0, v, 0.0, 0.0, static_loads, False, 0,
+                           _k.AUTO_WINDUP)[1]
 
     v_cut = cutoff_speed(vehicle, motor)
     speeds = np.append(motor.peak_speed[motor.peak_speed < motor.max_speed] * vehicle.tyre_radius

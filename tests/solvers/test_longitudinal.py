@@ -218,7 +218,7 @@ def test_drag_limited_top_speed_is_a_root(motors):
     assert corrected.speed == pytest.approx(legacy.top_speed, rel=1e-6)
     p = lon._params(veh, motors["B"], 1.0)
     surplus = lon._k.evaluate(p, lon._motor_arrays(motors["B"]), *lon._NO_CYCLE, 0.0, corrected.speed, 0.0, 0.0,
-                              lon._k.normal_loads(p, 0.0), False, 0)[1]
+                              lon._k.normal_loads(p, 0.0), False, 0, lon._k.AUTO_WINDUP)[1]
     assert abs(surplus) < 1e-9
 
 
@@ -290,6 +290,20 @@ def test_corrected_converges(motors, us06, motor, kwargs):
         assert acc1.accel_0_100 == pytest.approx(acc2.accel_0_100, rel=1e-4)
     assert rng1.range == pytest.approx(rng2.range, rel=1e-4)
     assert rng1.stop_reason == "battery" and rng1.energy_used == pytest.approx(0.95 * veh.battery_energy)
+
+
+def test_corrected_car_reaches_and_holds_its_cutoff(motors, us06):
+    """A car whose cycle runs at its cut-off speed (motor B, drive ratio 7: 113.7 km/h against
+    US06's 129) arrives there and is held (C 9): its range at the step is that at a quarter of
+    it to 1e-4. Free stages above v_cut once read zero torque; the step then fell back below
+    v_cut, and the car hovered under it, as legacy chatters (1.9e-4 off at 0.02 s)."""
+    veh = design(legacy=False, configuration="AWD2", drive_ratio=7.0, battery_kwh=50.0)
+    h = lon.CORRECTED_TIME_STEP
+    coarse, fine = (range_run(veh, motors["B"], us06, step) for step in (h, h / 4))
+    held = coarse.trace.speed == lon.cutoff_speed(veh, motors["B"])
+    assert 10.0 < held.sum() * h < 150.0  # [s] held at v_cut for part of the lap
+    assert coarse.range == pytest.approx(fine.range, rel=1e-4)
+    assert coarse.energy_per_km == pytest.approx(fine.energy_per_km, rel=1e-4)
 
 
 @pytest.mark.parametrize("kwargs", [{}, dict(battery_kwh=5.0), dict(configuration="FWD1", drive_ratio=8.0, battery_kwh=75.0)])
