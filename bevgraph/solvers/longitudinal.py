@@ -99,7 +99,7 @@ __all__ = [
 ]
 
 KMH_100 = 100.0 / 3.6  # [m/s]
-CORRECTED_TIME_STEP = 0.02  # [s] fine fixed step of the corrected runs (C 9)
+CORRECTED_TIME_STEP = 0.04  # [s] fixed step of the corrected runs (C 9; see the module docstring)
 MAX_STEPS = 5_000_000  # simulated major steps per run before it is cut off as unfinished
 _CHUNK = 1 << 14  # steps per kernel call where no lap structure is needed
 _REPEAT_TOL = 1e-11  # relative match of (v, I, a_del) at consecutive lap boundaries (legacy)
