@@ -6,7 +6,8 @@ Each sweep runs ``bevgraph sweep --model models/aue881_sweep.toml`` as a user wo
 fresh process with an empty BEVGRAPH_CACHE_DIR; a one-design sweep first loads the numba
 kernels (compiled once per code version), so the timings are the sweeps'. CPU is the
 processes' user + system time: about ``workers`` x wall when the pool stays busy.
-``--reference``: a legacy sweep CSV written before a change; the new one must equal it byte for
+The corrected sweep runs at its default step (0.02 s) and at 0.04 s (see docs/performance.md
+for what each gives). ``--reference``: a legacy sweep CSV written before a change; the new one must equal it byte for
 byte. ``--optimize`` also times ``bevgraph optimize`` on the same model (corrected) and checks
 that its best design beats every feasible design of the corrected sweep.
 """
@@ -59,14 +60,16 @@ def main() -> None:
                       "--workers", "1"], tmp / "warm-cache")
         print(f"full 1800-design sweeps of {Path(MODEL).name}, cold result cache, {args.workers} workers, "
               f"{os.cpu_count()} CPUs")
-        runs = [("legacy", []), ("corrected", []), ("corrected", ["--skip-infeasible"])]
+        runs = [("legacy", []), ("corrected", []), ("corrected", ["--set", "corrected_time_step=0.04s"]),
+                ("corrected", ["--skip-infeasible"])]
         tables = {}
         for profile, extra in runs:
-            out = tmp / f"{profile}{''.join(extra)}.csv"
+            name = f"{profile}{len(tables)}"
+            out = tmp / f"{name}.csv"
             seconds, cpu, stdout = bevgraph(["sweep", "--model", MODEL, "--profile", profile, "--out", str(out),
-                                             *workers, *extra], tmp / f"cache-{profile}{''.join(extra)}")
+                                             *workers, *extra], tmp / f"cache-{name}")
             feasible = re.search(r"(\d+) feasible", stdout).group(1)
-            label = f"{profile} {' '.join(extra)}".strip()
+            label = f"{profile} {' '.join(extra)}".strip().replace("--set corrected_time_step=", "at ")
             goal = f"goal <= {GOALS[profile]:g} s" if not extra else "no goal"
             print(f"  {label:<28} {seconds:6.1f} s wall {cpu:6.1f} s CPU  ({feasible} feasible; {goal})")
             tables[label] = out

@@ -42,10 +42,12 @@ SCALE_MAP_SPEED, SCALE_MAP_TORQUE = range(2)
 # ---- state vector s: the continuous states, the memories and the bookkeeping of the run
 # (the repeat watch: LAST_* the fed-back state of the previous step, SEEN_* the one Brent's
 # cycle search compares with and its counters, PERIOD the result; SPEED_ERROR: the largest
-# |v - v_cycle| at the major steps so far; STAGE_V_MAX: the largest speed of any stage)
+# |v - v_cycle| so far (corrected: between the major steps too, see _error_between); STAGE_V_MAX:
+# the largest speed of any stage; DV_PREV, CYCLE_PREV: dv/dt and the cycle's speed at the
+# previous major step, NaN where that step was not simulated)
 (V, I, X, E, A_DEL, V_MAX, T_MARK, T_MARK_INTERP, V_PREV, X_PREV, E_PREV, X_END, T_END,
  LAST_V, LAST_I, LAST_A, SEEN_V, SEEN_I, SEEN_A, SEEN_POWER, SEEN_STEPS, PERIOD, SPEED_ERROR,
- STAGE_V_MAX, N_STATE) = range(25)
+ STAGE_V_MAX, DV_PREV, CYCLE_PREV, N_STATE) = range(27)
 
 # ---- log rows (one column per major step)
 # (LOG_DX, LOG_DE: the step's increments of x and E, x_{k+1} = x_k + dx_k)
@@ -245,7 +247,7 @@ def _regime(force, limit):
 
 
 @njit(**_JIT)
-def _instant_acceleration(p, d1, d2, moving, drag, guess):
+def _instant_acceleration(p, d1, d2, drag, guess):
     """Solve a = acceleration(a), the loads following the current acceleration (C 9).
 
     With the clipping regime of each axle fixed the equation is linear in a; solve it, and
@@ -255,7 +257,7 @@ def _instant_acceleration(p, d1, d2, moving, drag, guess):
     z1, z2 = p[FZ1_STATIC], p[FZ2_STATIC]
     k = p[LOAD_TRANSFER]
     mu = p[MU]
-    resist = (p[ROLL] * (z1 + z2) if moving else 0.0) + drag + p[GRADE_FORCE]
+    resist = p[ROLL] * (z1 + z2) + drag + p[GRADE_FORCE]  # (rolling at rest too: see evaluate)
     s1, s2 = _regime(d1, mu * (z1 - k * guess)), _regime(d2, mu * (z2 + k * guess))
     a = guess
     for _ in range(_REGIME_PASSES):
@@ -371,8 +373,10 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed
     drive = torque * p[DRIVE_GAIN]
     drag = p[DRAG] * v * v
     if corrected:
-        if v > 0.0:
-            drag += p[F0] + p[F1] * v  # the road-load curve (ROLL is 0)
+        # the road-load curve (ROLL is 0), at rest too: there its constant term is the static
+        # friction the drive must overcome, and the limited integrator keeps a car that does
+        # not at rest (legacy drops it at v = 0, a jump that costs the launch O(h) of speed)
+        drag += p[F0] + p[F1] * v
         b1, b2 = _brake_split(p, -p[BRAKE_TOTAL] * brk, loads)
         d1 = p[FRONT_ON] * drive - b1
         d2 = p[REAR_ON] * drive - b2
@@ -382,7 +386,7 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed
         d2 = brake + p[REAR_ON] * drive
         b1 = b2 = 0.0  # no regeneration in legacy
     if corrected:
-        a = _instant_acceleration(p, d1, d2, v > 0.0, drag, a_del)
+        a = _instant_acceleration(p, d1, d2, drag, a_del)
         if at_limit and a > 0.0:
             # held at the cut-off: the torque that balances the road load (static loads, a = 0)
             fz1, fz2 = p[FZ1_STATIC], p[FZ2_STATIC]
@@ -403,6 +407,8 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed
         power = terminal / p[BATTERY_EFFICIENCY] if terminal > 0.0 else terminal * p[BATTERY_EFFICIENCY]
     pushed_below = v_state <= 0.0 and not a > 0.0
     dv = 0.0 if (pushed_below or (at_limit and a >= 0.0)) else a  # limited integrator
+    if corrected and pushed_below:
+        a = 0.0  # at rest
     return v, a, dv, di, power, omega, torque, eta, u, hint
 
 
@@ -414,7 +420,8 @@ def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed, hint, windup):
     them), the outputs v, a, omega, T, eta, P at the start of the step (stage 0, the major-step
     outputs), whether the accelerator was fully down at all three stages, the largest stage
     speed, the peak-torque index for the next step (hint, windup: see evaluate), the stage-0
-    pedal command and whether a stage's saturation differs from stage 0's. The states live
+    pedal command, whether a stage's saturation differs from stage 0's, and dv/dt at stage 0.
+    The states live
     in registers. The plant is inlined at its one call site, in the stage loop: three call
     sites cost 2 s more of compiling for 4 % less run time.
     """
@@ -433,7 +440,8 @@ def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed, hint, windup):
         v_out, a_out, dv, di, pw, om, tq, et, u, hint = evaluate(p, motor, cyc_t, cyc_v, ts, vs, i_s, a_del,
                                                                  loads, governed, hint, windup)
         flat_out = flat_out and u >= 1.0
-        switched = switched or (stage > 0 and _saturation(u) != _saturation(u0))
+        switched = switched or (windup == AUTO_WINDUP and stage > 0 and p[CORRECTED] != 0.0
+                                and _saturation(u) != _saturation(u0))
         if stage == 0:
             v, a, omega, torque, eta, dv0, di0, pw0, u0 = v_out, a_out, om, tq, et, dv, di, pw, u
         elif stage == 1:
@@ -443,7 +451,7 @@ def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed, hint, windup):
     hb0, hb1, hb2 = dt * _B30, dt * _B31, dt * _B32
     return (v0 + (dv0 * hb0 + dv1 * hb1 + dv2 * hb2), i0 + (di0 * hb0 + di1 * hb1 + di2 * hb2),
             v * hb0 + vs1 * hb1 + vs2 * hb2, pw0 * hb0 + pw1 * hb1 + pw2 * hb2,
-            v, a, omega, torque, eta, pw0, flat_out, max(v, vs1, vs2), hint, u0, switched)
+            v, a, omega, torque, eta, pw0, flat_out, max(v, vs1, vs2), hint, u0, switched, dv0)
 
 
 @njit(**_JIT)
@@ -522,6 +530,30 @@ def _switch_windup(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, governed
     v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, v_evt, i_evt, h - tau, a_del, governed, hint,
                            after)[:4]
     return v1, i1, x_evt + dx, e_evt + de
+
+
+@njit(**_JIT)
+def _error_between(e0, e1, hdv0, hdv1, dr):
+    """Largest |v - v_cycle| inside a step, where it is larger than at both ends: the cubic Hermite
+    speed through the ends (v, dv/dt), the cycle linear in between (its breakpoints, at whole
+    seconds, fall on major steps). e0, e1: v - v_cycle at the ends; hdv0, hdv1: h dv/dt there;
+    dr: the cycle's rise over the step. 0 where the error's slope keeps its sign (then an end
+    is the largest) or an end is missing (NaN). The sampled maximum is off by O(h^2); this, by
+    O(h^4) (at 0.04 s: 2e-4 against 1e-5 of the error)."""
+    d0, d1 = hdv0 - dr, hdv1 - dr  # the error's slopes, per unit of the step
+    if not d0 * d1 < 0.0:
+        return 0.0
+    a = 6.0 * (e0 - e1) + 3.0 * (d0 + d1)  # e'(u) = a u^2 + b u + d0, 0 <= u <= 1
+    b = 6.0 * (e1 - e0) - 4.0 * d0 - 2.0 * d1
+    if a == 0.0:
+        u = -d0 / b
+    else:  # the one root in (0, 1): the slopes at its ends differ in sign
+        q = -0.5 * (b + math.copysign(math.sqrt(max(b * b - 4.0 * a * d0, 0.0)), b))
+        u = q / a if 0.0 < q / a < 1.0 else d0 / q
+    u = min(max(u, 0.0), 1.0)
+    w = u * u
+    return abs((2.0 * w * u - 3.0 * w + 1.0) * e0 + (w * u - 2.0 * w + u) * d0 + (3.0 * w - 2.0 * w * u) * e1
+               + (w * u - w) * d1)
 
 
 @njit(**_JIT)
@@ -663,7 +695,7 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         # ode3 to t_{k+1}, computed up front (discarded if the run ends at step k); the Unit
         # Delay keeps a_{k-1} through the minor stages (L §2)
         below_limit = corrected and v0 < p[V_CUT]
-        v1, i1, dx, de, v, a, omega, torque, eta, power, flat_out, v_stages, hint, u0, switched = _step(
+        v1, i1, dx, de, v, a, omega, torque, eta, power, flat_out, v_stages, hint, u0, switched, dv = _step(
             p, motor, cyc_t, cyc_v, t, v0, i0, h, a_del, not below_limit, hint, AUTO_WINDUP)
         x1, e1 = x0 + dx, e0 + de
         if below_limit and v1 >= p[V_CUT]:
@@ -685,7 +717,12 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         # the car is off its cycle
         s[V_MAX] = max(s[V_MAX], v)
         if p[USE_CYCLE] != 0.0:
-            s[SPEED_ERROR] = max(s[SPEED_ERROR], abs(v - cycle_speed(cyc_t, cyc_v, p[CYCLE_SCALE], t)))
+            v_cycle = cycle_speed(cyc_t, cyc_v, p[CYCLE_SCALE], t)
+            s[SPEED_ERROR] = max(s[SPEED_ERROR], abs(v - v_cycle))
+            if corrected:
+                s[SPEED_ERROR] = max(s[SPEED_ERROR], _error_between(s[V_PREV] - s[CYCLE_PREV], v - v_cycle,
+                                                                  h * s[DV_PREV], h * dv, v_cycle - s[CYCLE_PREV]))
+                s[DV_PREV], s[CYCLE_PREV] = dv, v_cycle
         if math.isnan(s[T_MARK]) and v >= p[V_MARK]:
             s[T_MARK] = t
             s[T_MARK_INTERP] = t - h * (v - p[V_MARK]) / (v - s[V_PREV])

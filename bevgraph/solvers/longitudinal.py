@@ -99,7 +99,7 @@ __all__ = [
 ]
 
 KMH_100 = 100.0 / 3.6  # [m/s]
-CORRECTED_TIME_STEP = 0.04  # [s] fixed step of the corrected runs (C 9; see the module docstring)
+CORRECTED_TIME_STEP = 0.02  # [s] fixed step of the corrected runs (C 9; see the module docstring)
 MAX_STEPS = 5_000_000  # simulated major steps per run before it is cut off as unfinished
 _CHUNK = 1 << 14  # steps per kernel call where no lap structure is needed
 _REPEAT_TOL = 1e-11  # relative match of (v, I, a_del) at consecutive lap boundaries (legacy)
@@ -500,6 +500,7 @@ def _initial_state() -> np.ndarray:
     s[_k.LAST_V] = s[_k.LAST_I] = s[_k.LAST_A] = math.nan  # nothing seen yet
     s[_k.SEEN_V] = s[_k.SEEN_I] = s[_k.SEEN_A] = math.nan
     s[_k.SEEN_POWER] = 1.0
+    s[_k.DV_PREV] = s[_k.CYCLE_PREV] = math.nan  # no step before the first
     return s
 
 
@@ -664,6 +665,7 @@ def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k
     s[_k.X] += boundary[_k.X] - before[_k.LOG_X, j]
     s[_k.E_PREV], s[_k.X_PREV], s[_k.V_PREV] = rest[_k.LOG_E, -1], rest[_k.LOG_X, -1], rest[_k.LOG_V, -1]
     s[_k.V], s[_k.I], s[_k.A_DEL] = boundary[_k.V], boundary[_k.I], boundary[_k.A_DEL]
+    s[_k.DV_PREV] = math.nan  # (the merged steps' error is the lap before's, between them too)
     return rest, _k.SEGMENT_END
 
 

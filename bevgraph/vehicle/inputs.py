@@ -149,6 +149,10 @@ INPUTS = [
     Input("friction_coefficient", "", 0.9, "tyre-road friction coefficient", bounds=(0.05, 3.0)),
     # -- longitudinal
     Input("time_step", "s", 0.05, "fixed step of the legacy ode3 simulations (main 0.05, sweep 0.1)", bounds=(1e-4, 1.0)),
+    Input("corrected_time_step", "s", 0.02, "fixed step of the corrected simulations (not the EPA tests'): within "
+          "0.01 % of a 0.005 s step on the study's 1800 designs (C 9); 0.04 s runs a sweep in two thirds of the "
+          "time, its ranges within 0.05 % (docs/performance.md). Best a divisor of 1 s, the drive cycles' spacing",
+          bounds=(1e-3, 0.2)),
     Input("drag_coefficient", "", 0.27, "aerodynamic drag coefficient", bounds=(0.0, 5.0)),
     Input("air_density", "kg/m**3", 1.26, "air density", bounds=(0.0, 5.0)),
     Input("rolling_coefficient", "", 0.009, "rolling-resistance coefficient", bounds=(0.0, 1.0)),

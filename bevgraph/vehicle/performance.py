@@ -90,11 +90,12 @@ def max_run_legacy(longitudinal_plant, traction_motor, time_step):
     return sim.legacy_max_run(longitudinal_plant, traction_motor, time_step)
 
 
-@node(None, name="max_run", profile="corrected", expensive=True, eq="full throttle from rest to 100 km/h, converged step")
-def max_run_corrected(corrected_plant, traction_motor, top_speed_solution):
+@node(None, name="max_run", profile="corrected", inputs={"corrected_time_step": "s"}, expensive=True,
+      eq="full throttle from rest to 100 km/h, converged step")
+def max_run_corrected(corrected_plant, traction_motor, top_speed_solution, corrected_time_step):
     """Full-throttle run from rest to 100 km/h with its traces (corrected.md 9); none when
     100 km/h is above the top speed."""
-    return sim.accel_run(corrected_plant, traction_motor, top=top_speed_solution)
+    return sim.accel_run(corrected_plant, traction_motor, corrected_time_step, top=top_speed_solution)
 
 
 @node(None, name="range_run", profile="legacy", inputs={"time_step": "s"}, expensive=True,
@@ -104,12 +105,12 @@ def range_run_legacy(longitudinal_plant, traction_motor, cycle, time_step):
     return sim.legacy_range_run(longitudinal_plant, traction_motor, cycle, time_step)
 
 
-@node(None, name="range_run", profile="corrected", expensive=True,
+@node(None, name="range_run", profile="corrected", inputs={"corrected_time_step": "s"}, expensive=True,
       eq="PI driver with anti-windup on the repeated cycle, regeneration, distance when the useful energy is used")
-def range_run_corrected(corrected_plant, traction_motor, cycle):
+def range_run_corrected(corrected_plant, traction_motor, cycle, corrected_time_step):
     """Range run on the repeated drive cycle (corrected.md 10), with regenerative braking, the
     auxiliary load and the battery's losses (issue 13)."""
-    return sim.range_run(corrected_plant, traction_motor, cycle)
+    return sim.range_run(corrected_plant, traction_motor, cycle, corrected_time_step)
 
 
 @node(None, name="slope_run", profile="legacy", inputs={"time_step": "s", "slope_speed": "m/s"}, expensive=True,
@@ -233,11 +234,13 @@ def slope_torque_margin(slope_run):
     return slope_run.torque_margin
 
 
-@node(None, profile="corrected", eq="RMS over the first lap of the range run (a lap from rest)")
-def continuous_torque_run(corrected_plant, traction_motor, cycle, continuous_torque_fraction, range_run):
+@node(None, profile="corrected", inputs={"corrected_time_step": "s"},
+      eq="RMS over the first lap of the range run (a lap from rest)")
+def continuous_torque_run(corrected_plant, traction_motor, cycle, continuous_torque_fraction, range_run,
+                          corrected_time_step):
     """RMS motor torque (regenerating torque included) and speed over one drive-cycle lap
     (corrected.md 12)."""
-    return sim.continuous_torque_check(corrected_plant, traction_motor, cycle,
+    return sim.continuous_torque_check(corrected_plant, traction_motor, cycle, corrected_time_step,
                                        continuous_fraction=continuous_torque_fraction, range_run=range_run)
 
 
