@@ -30,9 +30,10 @@ from numba import njit
  V_CUT, KP, KI, V_REF, V_MARK, V_STOP, E_USEFUL, USE_DRIVER, USE_CYCLE, CORRECTED, BATTERY_STOP,
  F0, F1, BRAKE_TOTAL, BRAKE_DRIVEN_SHARE, REGEN_FRACTION, REGEN_GAIN, MOTORS_PER_AXLE, AUX_POWER,
  BATTERY_EFFICIENCY, STOP_ON_REPEAT, CYCLE_SCALE, MERGE_TOL, WATCH_WINDUP, CYCLE_DISTANCE,
- FZ1_STATIC, FZ2_STATIC, LOAD_TRANSFER, N_PARAMS) = range(48)
+ FZ1_STATIC, FZ2_STATIC, LOAD_TRANSFER, CYCLE_PERIOD_INV, N_PARAMS) = range(49)
 # (FZ*_STATIC: normal_loads(p, 0.0); LOAD_TRANSFER: M_H / WHEELBASE [kg], the load moved per unit
-# acceleration: the corrected plant's constants, set with the rest of p)
+# acceleration: the corrected plant's constants, set with the rest of p; CYCLE_PERIOD_INV:
+# 1 / the cycle's period where that is a whole number of seconds, else 0: see _cycle_time)
 
 # ---- the motor tuple: (peak speeds, peak torques, map speeds, map torques, efficiency table,
 # scales), scales[SCALE_*] = (N-1) / span of the map's breakpoint grids (see _locate; the
@@ -118,21 +119,21 @@ def _locate(bp, x, scale):
 
 
 @njit(**_JIT)
-def _cycle_time(cyc_t, t):
+def _cycle_time(cyc_t, t, period_inv):
     """Time into the lap [s]: t mod period, exactly as fmod (t >= 0).
 
-    For a whole-number period (every 1 Hz cycle) t - q * period is the exact remainder, q =
-    floor(t / period) corrected by one where the quotient rounded: q * period is exact and,
-    for q >= 1, so is the subtraction (Sterbenz). It is a few times faster than fmod, which
-    four look-ups a step call on every lap after the first.
+    For a whole-number period (every 1 Hz cycle; period_inv = 1 / period, else 0) t - q *
+    period is the exact remainder: q = floor(t * period_inv) is the quotient or one off it
+    (corrected below), q * period is exact, and so is any whole number of periods taken from
+    t that leaves a result in [0, t] (a multiple of t's ulp, below t). No division: fmod, or
+    t / period, took 40 ns of a step on every lap after the first (four look-ups a step).
     """
     period = cyc_t[cyc_t.size - 1]
     if t < period:
         return t
-    q = math.floor(t / period)
-    if period != math.floor(period) or q * period >= 2.0 ** 53:
+    if period_inv == 0.0:
         return np.fmod(t, period)
-    tau = t - q * period
+    tau = t - math.floor(t * period_inv) * period
     if tau < 0.0:
         tau += period
     elif tau >= period:
@@ -141,31 +142,40 @@ def _cycle_time(cyc_t, t):
 
 
 @njit(**_JIT)
-def cycle_speed(cyc_t, cyc_v, scale, t):
+def _lap_start(p, cyc_t, t):
+    """Start [s] of the lap that t is in (a whole number of periods, exact), NaN where the
+    period is not a whole number (then _into_lap takes fmod)."""
+    return t - _cycle_time(cyc_t, t, p[CYCLE_PERIOD_INV]) if p[CYCLE_PERIOD_INV] != 0.0 else math.nan
+
+
+@njit(**_JIT)
+def _into_lap(p, cyc_t, t, lap_start):
+    """t mod period, exactly as _cycle_time, for t from lap_start (_lap_start of t or of a time
+    less than a period before it): one subtraction, each exact (see _cycle_time)."""
+    if math.isnan(lap_start):
+        return _cycle_time(cyc_t, t, p[CYCLE_PERIOD_INV])
+    tau = t - lap_start
+    period = cyc_t[cyc_t.size - 1]
+    return tau - period if tau >= period else tau
+
+
+@njit(**_JIT)
+def cycle_speed(p, cyc_t, cyc_v, t, lap_start):
     """The cycle's speed at time t [s] of a repeated run, as ``np.interp(np.fmod(t, period),
     time, speed)`` computes it, to the last bit (its slope form; first and last values held):
     what the tracking error compares the car with, here and for a replayed lap. (The driver's
     _reference interpolates in the lookup block's form, which rounds differently.)"""
-    tau = _cycle_time(cyc_t, t)
+    tau = _into_lap(p, cyc_t, t, lap_start)
     n = cyc_t.size
     if tau <= cyc_t[0]:
         return cyc_v[0]
     if not tau < cyc_t[n - 1]:
         return cyc_v[n - 1]
-    j = _bracket(cyc_t, tau, scale)
+    j = _bracket(cyc_t, tau, p[CYCLE_SCALE])
     if cyc_t[j] == tau:
         return cyc_v[j]
     slope = _per_unit(cyc_v[j + 1] - cyc_v[j], cyc_t[j + 1] - cyc_t[j])
     return slope * (tau - cyc_t[j]) + cyc_v[j]
-
-
-@njit(**_JIT)
-def speed_error(cyc_t, cyc_v, scale, time, speed):
-    """Largest |v - v_cycle| over logged steps (time [s], speed [m/s]) of a repeated run."""
-    worst = 0.0
-    for j in range(time.size):
-        worst = max(worst, abs(speed[j] - cycle_speed(cyc_t, cyc_v, scale, time[j])))
-    return worst
 
 
 @njit(**_JIT)
@@ -198,11 +208,10 @@ def efficiency(motor, torque, omega):
 
 
 @njit(**_JIT)
-def _reference(p, cyc_t, cyc_v, t):
-    """Driver reference speed [m/s]: constant, or the cycle at t mod period, first value held."""
+def _reference(p, cyc_t, cyc_v, tau):
+    """Driver reference speed [m/s]: constant, or the cycle at tau = t mod period, first value held."""
     if p[USE_CYCLE] == 0.0:
         return p[V_REF]
-    tau = _cycle_time(cyc_t, t)
     if tau < cyc_t[0]:
         return cyc_v[0]
     i, f = _locate(cyc_t, tau, p[CYCLE_SCALE])
@@ -216,10 +225,10 @@ def _saturation(u):
 
 
 @njit(**_JIT)
-def _pedal_command(p, cyc_t, cyc_v, t, v_state, i_state):
+def _pedal_command(p, cyc_t, cyc_v, t, lap_start, v_state, i_state):
     """The corrected driver's u at (t; v, I), the speed read as the plant reads it (0 .. v_cut)."""
     v = min(max(v_state, 0.0), p[V_CUT])
-    return p[KP] * (_reference(p, cyc_t, cyc_v, t) - v) + p[KI] * i_state
+    return p[KP] * (_reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, t, lap_start)) - v) + p[KI] * i_state
 
 
 @njit(**_JIT)
@@ -335,10 +344,10 @@ def _regenerate(p, motor, omega, available, b1, b2, a):
 
 
 @njit(inline="always", **_JIT)
-def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed, hint, windup):
+def evaluate(p, motor, cyc_t, cyc_v, tau, v_state, i_state, a_del, loads, governed, hint, windup):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
-    Returns v, a, dv/dt, dI/dt, P, omega, T, eta, the pedal command u (1 with no driver: the
+    tau: the time into the cycle's lap [s]. Returns v, a, dv/dt, dI/dt, P, omega, T, eta, the pedal command u (1 with no driver: the
     accelerator is fully down for u >= 1), and the peak-torque curve's interval index. a_del is the Unit Delay output (legacy) or the starting guess of the
     instant load transfer and the brake split's load transfer (corrected), loads =
     normal_loads(p, a_del) (the same for the three stages of a step). P: the motors'
@@ -357,7 +366,7 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed
     if p[USE_DRIVER] == 0.0:
         u, acc, brk, di = 1.0, 1.0, 0.0, 0.0
     else:
-        e = _reference(p, cyc_t, cyc_v, t) - v
+        e = _reference(p, cyc_t, cyc_v, tau) - v
         u = p[KP] * e + p[KI] * i_state
         acc = min(max(u, 0.0), 1.0)
         brk = max(min(u, 0.0), -1.0)  # the brake pedal is negative (L §4.1)
@@ -413,8 +422,10 @@ def evaluate(p, motor, cyc_t, cyc_v, t, v_state, i_state, a_del, loads, governed
 
 
 @njit(**_JIT)
-def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed, hint, windup):
+def _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, dt, a_del, governed, hint, windup):
     """One Bogacki-Shampine step of size dt from (t; v0, i0) (L §2); x and E do not feed back.
+    lap_start: the start of t's lap (_lap_start), from which the stages' times into the lap
+    are one subtraction each.
 
     Returns the new v and I, the increments of x and E (x1 = x0 + dx, as the ode3 update adds
     them), the outputs v, a, omega, T, eta, P at the start of the step (stage 0, the major-step
@@ -437,8 +448,9 @@ def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed, hint, windup):
         elif stage == 2:
             hb = dt * _B21
             ts, vs, i_s = t + hb, v0 + dv1 * hb, i0 + di1 * hb
-        v_out, a_out, dv, di, pw, om, tq, et, u, hint = evaluate(p, motor, cyc_t, cyc_v, ts, vs, i_s, a_del,
-                                                                 loads, governed, hint, windup)
+        v_out, a_out, dv, di, pw, om, tq, et, u, hint = evaluate(p, motor, cyc_t, cyc_v,
+                                                                 _into_lap(p, cyc_t, ts, lap_start), vs, i_s,
+                                                                 a_del, loads, governed, hint, windup)
         flat_out = flat_out and u >= 1.0
         switched = switched or (windup == AUTO_WINDUP and stage > 0 and p[CORRECTED] != 0.0
                                 and _saturation(u) != _saturation(u0))
@@ -455,7 +467,7 @@ def _step(p, motor, cyc_t, cyc_v, t, v0, i0, dt, a_del, governed, hint, windup):
 
 
 @njit(**_JIT)
-def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
+def _arrive(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, v_end):
     """Corrected step from (t; v0 ...) below v_cut whose free step ends at v_end >= v_cut.
 
     Locates the arrival at v_cut (Illinois regula falsi on the sub-step length) and finishes
@@ -469,7 +481,8 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
     i_evt, x_evt, e_evt = i0, x0, e0
     for _ in range(_EVENT_ITERATIONS):
         tau = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
-        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, v0, i0, tau, a_del, free, 0, AUTO_WINDUP)[:4]
+        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, tau, a_del, free, 0,
+                                     AUTO_WINDUP)[:4]
         x_evt, e_evt = x0 + dx, e0 + de
         g = v_evt - v_cut
         if abs(g) <= 1e-13 * v_cut or hi - lo <= 1e-13 * h:
@@ -484,13 +497,13 @@ def _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v_end):
             if side == 1:
                 g_lo *= 0.5
             side = 1
-    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, v_cut, i_evt, h - tau, a_del, not free, 0,
-                           AUTO_WINDUP)[:4]
+    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, lap_start, v_cut, i_evt, h - tau, a_del, not free,
+                           0, AUTO_WINDUP)[:4]
     return v1, i1, x_evt + dx, e_evt + de
 
 
 @njit(**_JIT)
-def _switch_windup(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, governed, hint, side0, side1):
+def _switch_windup(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, governed, hint, side0, side1):
     """Corrected step from (t; v0 ...) in which the pedal command moves from saturation side0 to
     side1 (1 / 0 / -1, see _saturation): the integrator stops or restarts there (C 10), a jump
     in dI/dt that a fixed step smears over the step (an error of e h in I, kept while it is
@@ -503,18 +516,19 @@ def _switch_windup(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, governed
     after = 1 if side1 != 0 else 0
     if side0 * side1 == -1:  # through both limits in one step: the first located, then free
         after = AUTO_WINDUP
-    v_hi, i_hi = _step(p, motor, cyc_t, cyc_v, t, v0, i0, h, a_del, governed, hint, before)[:2]
-    lo, g_lo = 0.0, _pedal_command(p, cyc_t, cyc_v, t, v0, i0) - limit
-    hi, g_hi = h, _pedal_command(p, cyc_t, cyc_v, t + h, v_hi, i_hi) - limit
+    v_hi, i_hi = _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, h, a_del, governed, hint, before)[:2]
+    lo, g_lo = 0.0, _pedal_command(p, cyc_t, cyc_v, t, lap_start, v0, i0) - limit
+    hi, g_hi = h, _pedal_command(p, cyc_t, cyc_v, t + h, lap_start, v_hi, i_hi) - limit
     if not g_lo * g_hi < 0.0:
         return None
     tau, side = h, 0
     v_evt, i_evt, x_evt, e_evt = v0, i0, x0, e0
     for _ in range(_EVENT_ITERATIONS):
         tau = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
-        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, v0, i0, tau, a_del, governed, hint, before)[:4]
+        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, tau, a_del, governed, hint,
+                                     before)[:4]
         x_evt, e_evt = x0 + dx, e0 + de
-        g = _pedal_command(p, cyc_t, cyc_v, t + tau, v_evt, i_evt) - limit
+        g = _pedal_command(p, cyc_t, cyc_v, t + tau, lap_start, v_evt, i_evt) - limit
         if abs(g) <= 1e-13 or hi - lo <= 1e-13 * h:
             break
         if (g < 0.0) == (g_lo < 0.0):
@@ -527,8 +541,8 @@ def _switch_windup(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, governed
             if side == 1:
                 g_lo *= 0.5
             side = 1
-    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, v_evt, i_evt, h - tau, a_del, governed, hint,
-                           after)[:4]
+    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, lap_start, v_evt, i_evt, h - tau, a_del, governed,
+                           hint, after)[:4]
     return v1, i1, x_evt + dx, e_evt + de
 
 
@@ -607,7 +621,7 @@ def replay_flat_out(p, cyc_t, cyc_v, s, k, k_stop, n_max, cycle):
         m = k + n
         q = n % period
         v, t = cycle[LOG_V, q], m * h
-        s[SPEED_ERROR] = max(s[SPEED_ERROR], abs(v - cycle_speed(cyc_t, cyc_v, p[CYCLE_SCALE], t)))
+        s[SPEED_ERROR] = max(s[SPEED_ERROR], abs(v - cycle_speed(p, cyc_t, cyc_v, t, _lap_start(p, cyc_t, t))))
         code = _stop_code(p, s, m, k_stop, t, v, x, e)
         s[V_PREV], s[X_PREV], s[E_PREV] = v, x, e
         s[X], s[E] = x, e
@@ -636,7 +650,7 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, n_max, lap, first):
         e = s[E] + (lap[LOG_E, c] - lap[LOG_E, first])
         x = s[X] + (lap[LOG_X, c] - lap[LOG_X, first])
         v = lap[LOG_V, c]
-        worst = max(worst, abs(v - cycle_speed(cyc_t, cyc_v, p[CYCLE_SCALE], t)))
+        worst = max(worst, abs(v - cycle_speed(p, cyc_t, cyc_v, t, _lap_start(p, cyc_t, t))))
         if j < n_max:
             code = _stop_code(p, s, m, k_stop, t, v, x, e)
             if code != SEGMENT_END:
@@ -679,6 +693,7 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     merge, merge_tol = p[MERGE_TOL] > 0.0, p[MERGE_TOL]
     locate_windup = corrected and p[USE_DRIVER] != 0.0
     hint = 0
+    lap_start = next_lap = -math.inf  # set at the first step
     for j in range(n_steps):
         k = k_first + j
         t = k * h
@@ -695,17 +710,20 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         # ode3 to t_{k+1}, computed up front (discarded if the run ends at step k); the Unit
         # Delay keeps a_{k-1} through the minor stages (L §2)
         below_limit = corrected and v0 < p[V_CUT]
+        if t >= next_lap:
+            lap_start = _lap_start(p, cyc_t, t)
+            next_lap = lap_start + cyc_t[cyc_t.size - 1]
         v1, i1, dx, de, v, a, omega, torque, eta, power, flat_out, v_stages, hint, u0, switched, dv = _step(
-            p, motor, cyc_t, cyc_v, t, v0, i0, h, a_del, not below_limit, hint, AUTO_WINDUP)
+            p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, h, a_del, not below_limit, hint, AUTO_WINDUP)
         x1, e1 = x0 + dx, e0 + de
         if below_limit and v1 >= p[V_CUT]:
             # (a windup switch in the same step is left to the free step)
-            v1, i1, x1, e1 = _arrive(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, v1)
+            v1, i1, x1, e1 = _arrive(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, v1)
         elif locate_windup:
-            side0, side1 = _saturation(u0), _saturation(_pedal_command(p, cyc_t, cyc_v, t + h, v1, i1))
+            side0, side1 = _saturation(u0), _saturation(_pedal_command(p, cyc_t, cyc_v, t + h, lap_start, v1, i1))
             if side0 != side1 or switched:
-                located = _switch_windup(p, motor, cyc_t, cyc_v, t, v0, i0, x0, e0, h, a_del, not below_limit,
-                                         hint, side0, side1)
+                located = _switch_windup(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del,
+                                         not below_limit, hint, side0, side1)
                 if located is not None:
                     v1, i1, x1, e1 = located
         log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v, a
@@ -717,7 +735,7 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         # the car is off its cycle
         s[V_MAX] = max(s[V_MAX], v)
         if p[USE_CYCLE] != 0.0:
-            v_cycle = cycle_speed(cyc_t, cyc_v, p[CYCLE_SCALE], t)
+            v_cycle = cycle_speed(p, cyc_t, cyc_v, t, lap_start)
             s[SPEED_ERROR] = max(s[SPEED_ERROR], abs(v - v_cycle))
             if corrected:
                 s[SPEED_ERROR] = max(s[SPEED_ERROR], _error_between(s[V_PREV] - s[CYCLE_PREV], v - v_cycle,

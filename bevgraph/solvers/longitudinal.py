@@ -558,6 +558,8 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     motor_arrays = _motor_arrays(motor)
     cyc_t, cyc_v = (cycle.time, cycle.speed) if cycle is not None else _NO_CYCLE
     p[_k.CYCLE_SCALE] = _grid_scale(cyc_t)
+    period = float(cyc_t[-1])
+    p[_k.CYCLE_PERIOD_INV] = 1.0 / period if period == math.floor(period) else 0.0
     s = _initial_state()
     chunk = lap_steps or _CHUNK
     k, simulated, slot = 0, 0, 0

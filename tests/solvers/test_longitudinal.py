@@ -371,11 +371,13 @@ def test_bad_step_budget(motors):
 @pytest.mark.parametrize("period", [600.0, 1369.0, 600.5])
 def test_cycle_time_is_fmod_exactly(period):
     """The kernels' time into the lap is np.fmod's, bit for bit (whole-number periods take the
-    exact remainder t - q * period; others fmod itself), at the major and stage times of long
-    runs and just below and at multiples of the period."""
+    exact remainder t - q * period, q from the period's reciprocal, one off at worst; others
+    fmod itself), at the major and stage times of long runs and just below and at multiples
+    of the period."""
     cyc_t = np.append(np.arange(0.0, math.floor(period)), period)
     steps = np.arange(0, 2_000_000, 7, dtype=float)
     times = np.concatenate([steps * h + b * h for h in (0.1, 0.05, 0.02) for b in (0.0, 0.5, 0.75)]
                            + [np.arange(1, 10_000) * period, np.nextafter(np.arange(1, 10_000) * period, 0.0)])
-    got = np.array([lon._k._cycle_time(cyc_t, t) for t in times[::97]])
+    inv = 1.0 / period if period == math.floor(period) else 0.0  # as _simulate sets it
+    got = np.array([lon._k._cycle_time(cyc_t, t, inv) for t in times[::97]])
     assert np.array_equal(got, np.fmod(times[::97], period))
