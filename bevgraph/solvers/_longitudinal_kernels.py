@@ -66,6 +66,8 @@ _JIT = dict(cache=True, error_model="numpy", _nrt=False)
 _REGIME_PASSES = 8  # bound on the regime updates of the instant load transfer
 _EVENT_ITERATIONS = 60  # regula falsi iterations locating a switch (cut-off arrival, windup)
 AUTO_WINDUP = -1  # evaluate's windup: the integrator stops by the pedal command
+# (an int constant reaches a call as a literal type, and each literal compiles _step, and the plant
+# inlined in it, once more: ~1.5 s each. Calls pass np.int64(...) or int64 variables.)
 
 
 @njit(**_JIT)
@@ -181,7 +183,7 @@ def cycle_speed(p, cyc_t, cyc_v, t, lap_start):
 @njit(**_JIT)
 def peak_torque(motor, omega, omega_max):
     """Available torque [N*m]: the peak curve with end values held, exactly 0 above omega_max."""
-    return _peak_torque_near(motor, omega, omega_max, 0)[0]
+    return _peak_torque_near(motor, omega, omega_max, np.int64(0))[0]
 
 
 @njit(**_JIT)
@@ -467,83 +469,67 @@ def _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, dt, a_del, governed, hin
 
 
 @njit(**_JIT)
-def _arrive(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, v_end):
-    """Corrected step from (t; v0 ...) below v_cut whose free step ends at v_end >= v_cut.
+def _split_step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, governed, hint, arrival, side0,
+                side1, v_end):
+    """Corrected step from (t; v0 ...) with a switch inside, located (Illinois regula falsi on the
+    sub-step length) and the step finished beyond it, so the switch costs no O(h) error (C 9).
+    Returns the new (v, I, x, E), or None where there is nothing to locate (then the free
+    step stands).
 
-    Locates the arrival at v_cut (Illinois regula falsi on the sub-step length) and finishes
-    the step held at the limit, so the switch costs no O(h) error (C 9). Returns the new state.
+    arrival: the free step below v_cut ends at v_end >= v_cut; the rest is held at v_cut.
+    Else the pedal command moves from saturation side0 to side1 (1 / 0 / -1, see _saturation):
+    the integrator stops or restarts there (C 10), a jump in dI/dt that a fixed step smears
+    over the step (an error of e h in I, kept while it is stopped). The sub-steps before the
+    crossing hold the integrator as at the start (a held full step must cross, else None),
+    the rest as beyond it. One call site of _step: each more cost about a second of compiling.
     """
     v_cut = p[V_CUT]
-    # governed False, then True, as run-time values: literal ones would make numba compile _step,
-    # and the plant inlined in it, once more for each (seconds of compile time)
-    free = v_cut < 0.0
-    lo, g_lo, hi, g_hi, tau, side = 0.0, v0 - v_cut, h, v_end - v_cut, h, 0
-    i_evt, x_evt, e_evt = i0, x0, e0
-    for _ in range(_EVENT_ITERATIONS):
-        tau = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
-        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, tau, a_del, free, 0,
-                                     AUTO_WINDUP)[:4]
-        x_evt, e_evt = x0 + dx, e0 + de
-        g = v_evt - v_cut
-        if abs(g) <= 1e-13 * v_cut or hi - lo <= 1e-13 * h:
-            break
-        if g < 0.0:
-            lo, g_lo = tau, g
-            if side == -1:
-                g_hi *= 0.5
-            side = -1
-        else:
-            hi, g_hi = tau, g
-            if side == 1:
-                g_lo *= 0.5
-            side = 1
-    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, lap_start, v_cut, i_evt, h - tau, a_del, not free,
-                           0, AUTO_WINDUP)[:4]
-    return v1, i1, x_evt + dx, e_evt + de
-
-
-@njit(**_JIT)
-def _switch_windup(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, governed, hint, side0, side1):
-    """Corrected step from (t; v0 ...) in which the pedal command moves from saturation side0 to
-    side1 (1 / 0 / -1, see _saturation): the integrator stops or restarts there (C 10), a jump
-    in dI/dt that a fixed step smears over the step (an error of e h in I, kept while it is
-    stopped). Locates the crossing of the limit (Illinois regula falsi on the sub-step length,
-    the integrator held as at the start) and finishes the step held as beyond it. Returns the
-    new (v, I, x, E), or None where the held step does not cross (then the free step stands).
-    """
-    limit = 1.0 if (side0 == 1 or side1 == 1) else -1.0
-    before = 1 if side0 != 0 else 0
-    after = 1 if side1 != 0 else 0
-    if side0 * side1 == -1:  # through both limits in one step: the first located, then free
-        after = AUTO_WINDUP
-    v_hi, i_hi = _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, h, a_del, governed, hint, before)[:2]
-    lo, g_lo = 0.0, _pedal_command(p, cyc_t, cyc_v, t, lap_start, v0, i0) - limit
-    hi, g_hi = h, _pedal_command(p, cyc_t, cyc_v, t + h, lap_start, v_hi, i_hi) - limit
-    if not g_lo * g_hi < 0.0:
-        return None
-    tau, side = h, 0
+    if arrival:  # governed False, then True, as run-time values (literals: more compiling)
+        held0, held1, limit = v_cut < 0.0, v_cut >= 0.0, v_cut
+        mode0 = mode1 = np.int64(AUTO_WINDUP)
+        g_lo, g_hi = v0 - v_cut, v_end - v_cut
+    else:
+        held0 = held1 = governed
+        limit = 1.0 if (side0 == 1 or side1 == 1) else -1.0
+        mode0 = np.int64(1 if side0 != 0 else 0)
+        mode1 = np.int64(AUTO_WINDUP if side0 * side1 == -1 else (1 if side1 != 0 else 0))  # both: the first
+        g_lo, g_hi = _pedal_command(p, cyc_t, cyc_v, t, lap_start, v0, i0) - limit, math.nan
+    lo, hi, tau, side, iterations = 0.0, h, h, 0, 0
+    bracketed, rest = arrival, False
     v_evt, i_evt, x_evt, e_evt = v0, i0, x0, e0
-    for _ in range(_EVENT_ITERATIONS):
-        tau = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
-        v_evt, i_evt, dx, de = _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, tau, a_del, governed, hint,
-                                     before)[:4]
-        x_evt, e_evt = x0 + dx, e0 + de
-        g = _pedal_command(p, cyc_t, cyc_v, t + tau, lap_start, v_evt, i_evt) - limit
-        if abs(g) <= 1e-13 or hi - lo <= 1e-13 * h:
-            break
-        if (g < 0.0) == (g_lo < 0.0):
-            lo, g_lo = tau, g
-            if side == -1:
-                g_hi *= 0.5
-            side = -1
+    t_s, v_s, i_s, length, held_s, mode_s = t, v0, i0, h, held0, mode0
+    if arrival:
+        length = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
+    for _ in range(_EVENT_ITERATIONS + 2):  # a bracketing step, the iterations, the rest
+        v_n, i_n, dx, de = _step(p, motor, cyc_t, cyc_v, t_s, lap_start, v_s, i_s, length, a_del, held_s, hint,
+                                 mode_s)[:4]
+        if rest:
+            return v_n, i_n, x_evt + dx, e_evt + de
+        g = v_n - v_cut if arrival else _pedal_command(p, cyc_t, cyc_v, t + length, lap_start, v_n, i_n) - limit
+        if not bracketed:
+            if not g_lo * g < 0.0:
+                return None
+            g_hi, bracketed = g, True
         else:
-            hi, g_hi = tau, g
-            if side == 1:
-                g_lo *= 0.5
-            side = 1
-    v1, i1, dx, de = _step(p, motor, cyc_t, cyc_v, t + tau, lap_start, v_evt, i_evt, h - tau, a_del, governed,
-                           hint, after)[:4]
-    return v1, i1, x_evt + dx, e_evt + de
+            iterations += 1
+            tau = length
+            v_evt, i_evt, x_evt, e_evt = v_n, i_n, x0 + dx, e0 + de
+            if abs(g) <= 1e-13 * abs(limit) or hi - lo <= 1e-13 * h or iterations >= _EVENT_ITERATIONS:
+                rest = True
+                t_s, v_s, i_s, length, held_s, mode_s = t + tau, v_cut if arrival else v_evt, i_evt, h - tau, held1, mode1
+                continue
+            if (g < 0.0) == (g_lo < 0.0):
+                lo, g_lo = tau, g
+                if side == -1:
+                    g_hi *= 0.5
+                side = -1
+            else:
+                hi, g_hi = tau, g
+                if side == 1:
+                    g_lo *= 0.5
+                side = 1
+        length = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
+    return None
 
 
 @njit(**_JIT)
@@ -692,7 +678,7 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     windup = p[WATCH_WINDUP] != 0.0
     merge, merge_tol = p[MERGE_TOL] > 0.0, p[MERGE_TOL]
     locate_windup = corrected and p[USE_DRIVER] != 0.0
-    hint = 0
+    hint = np.int64(0)
     lap_start = next_lap = -math.inf  # set at the first step
     for j in range(n_steps):
         k = k_first + j
@@ -714,18 +700,18 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
             lap_start = _lap_start(p, cyc_t, t)
             next_lap = lap_start + cyc_t[cyc_t.size - 1]
         v1, i1, dx, de, v, a, omega, torque, eta, power, flat_out, v_stages, hint, u0, switched, dv = _step(
-            p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, h, a_del, not below_limit, hint, AUTO_WINDUP)
+            p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, h, a_del, not below_limit, hint, np.int64(AUTO_WINDUP))
         x1, e1 = x0 + dx, e0 + de
-        if below_limit and v1 >= p[V_CUT]:
-            # (a windup switch in the same step is left to the free step)
-            v1, i1, x1, e1 = _arrive(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, v1)
-        elif locate_windup:
+        # a switch inside the step: the arrival at v_cut, else the integrator's stop or restart (an
+        # arrival's step leaves a windup switch in it to the free sub-steps)
+        arrival, side0, side1 = below_limit and v1 >= p[V_CUT], 0, 0
+        if locate_windup and not arrival:
             side0, side1 = _saturation(u0), _saturation(_pedal_command(p, cyc_t, cyc_v, t + h, lap_start, v1, i1))
-            if side0 != side1 or switched:
-                located = _switch_windup(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del,
-                                         not below_limit, hint, side0, side1)
-                if located is not None:
-                    v1, i1, x1, e1 = located
+        if arrival or side0 != side1 or (locate_windup and switched):
+            located = _split_step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, not below_limit,
+                                  hint, arrival, side0, side1, v1)
+            if located is not None:
+                v1, i1, x1, e1 = located
         log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v, a
         log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega, torque, eta
         log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j], log[LOG_I, j] = power, e0, x0, i0

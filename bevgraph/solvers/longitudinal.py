@@ -47,9 +47,12 @@ Corrected profile (C 8-12)
     limits: weight transfer from the current acceleration (no Unit Delay), a PI integrator that
     stops while the pedal command is saturated (C 10), and the torque cut-off as a speed limit
     that holds the car at omega_max*r/i with the torque balancing the road load (the sliding
-    solution the legacy switch chatters around), the arrival located inside the step. They use
-    a fine fixed step, ``CORRECTED_TIME_STEP``: halving it moved 0-100 and range by < 0.002 %
-    on 36 designs (motors A-C, FWD1/RWD2/AWD4, drive ratio 1-10); the requirement is 0.01 %.
+    solution the legacy switch chatters around), the arrival located inside the step, as is
+    the integrator's stop and restart; a stage that overshoots v_cut reads the torque curve's
+    end value, and the road load's constant term acts at rest (static friction). They use a
+    fixed step, ``CORRECTED_TIME_STEP`` (0.02 s, the model input ``corrected_time_step``):
+    over the study's 1800 sweep designs every reported value is then within 0.01 % (C 9) of a
+    0.005 s run, but profit on two (docs/model.md, docs/performance.md).
 
 Bounds: every run ends at its stop time and after at most ``max_steps`` simulated steps; a run
 cut by the step budget returns ``stop_reason == "step_limit"`` and ``finished`` False. Invalid
@@ -836,6 +839,13 @@ def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpola
 
 # ------------------------------------------------------------------ corrected profile
 
+def _full_throttle_acceleration(p, motor_arrays, v: float) -> float:
+    """The plant's acceleration [m/s^2] at speed v [m/s] with no driver (full throttle), at a
+    guessed acceleration of 0: stage 0 of a step of length 0. (_step has the plant inlined and
+    is compiled with the runs; calling the plant itself would compile it once more, 2 s.)"""
+    return _k._step(p, motor_arrays, *_NO_CYCLE, 0.0, 0.0, v, 0.0, 0.0, 0.0, False, 0, _k.AUTO_WINDUP)[5]
+
+
 def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
     """Highest sustainable speed on the flat (C 9): min(cut-off, first root of force surplus).
 
@@ -848,11 +858,9 @@ def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
     p[_k.OMEGA_MAX] = math.inf  # the cut-off is the separate bound; up to it the curve holds
     motor_arrays = _motor_arrays(motor)
     cyc_t, cyc_v = _NO_CYCLE
-    static_loads = (p[_k.FZ1_STATIC], p[_k.FZ2_STATIC])  # the loads at a = 0, the guess
 
     def surplus(v: float) -> float:  # full-throttle acceleration [m/s^2], v > 0
-        return _k.evaluate(p, motor_arrays, cyc_t, cyc_v, 0.0, v, 0.0, 0.0, static_loads, False, 0,
-                           _k.AUTO_WINDUP)[1]
+        return _full_throttle_acceleration(p, motor_arrays, v)
 
     v_cut = cutoff_speed(vehicle, motor)
     speeds = np.append(motor.peak_speed[motor.peak_speed < motor.max_speed] * vehicle.tyre_radius

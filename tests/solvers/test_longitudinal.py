@@ -217,8 +217,7 @@ def test_drag_limited_top_speed_is_a_root(motors):
     assert corrected.limited_by == "road load" and corrected.speed < corrected.cutoff_speed
     assert corrected.speed == pytest.approx(legacy.top_speed, rel=1e-6)
     p = lon._params(veh, motors["B"], 1.0)
-    surplus = lon._k.evaluate(p, lon._motor_arrays(motors["B"]), *lon._NO_CYCLE, 0.0, corrected.speed, 0.0, 0.0,
-                              lon._k.normal_loads(p, 0.0), False, 0, lon._k.AUTO_WINDUP)[1]
+    surplus = lon._full_throttle_acceleration(p, lon._motor_arrays(motors["B"]), corrected.speed)
     assert abs(surplus) < 1e-9
 
 
