@@ -349,16 +349,18 @@ def _regenerate(p, motor, omega, available, b1, b2, a):
 def evaluate(p, motor, cyc_t, cyc_v, tau, v_state, i_state, a_del, loads, governed, hint, windup):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
-    tau: the time into the cycle's lap [s]. Returns v, a, dv/dt, dI/dt, P, omega, T, eta, the pedal command u (1 with no driver: the
-    accelerator is fully down for u >= 1), and the peak-torque curve's interval index. a_del is the Unit Delay output (legacy) or the starting guess of the
-    instant load transfer and the brake split's load transfer (corrected), loads =
-    normal_loads(p, a_del) (the same for the three stages of a step). P: the motors'
-    electrical power (legacy), the cells' power (corrected). governed: the corrected cut-off
-    limit may act (False while locating the arrival at v_cut). hint: the curve's index at the
-    last evaluation, where its look-up starts (the look-up is on the path from v to dv/dt; the
-    index and the interval's ends then need not wait for omega: 14 % of a legacy step).
-    windup: whether the corrected integrator stops: AUTO_WINDUP by the pedal command (C 10), or
-    held at 0 (integrating) or 1 (stopped) through a step that locates the switch.
+    tau: the time into the cycle's lap [s]. Returns v, a, dv/dt, dI/dt, P, omega, T, eta, the
+    pedal command u (1 with no driver: the accelerator is fully down for u >= 1), and the
+    peak-torque curve's interval index. a_del is the Unit Delay output (legacy) or the
+    starting guess of the instant load transfer and the brake split's load transfer
+    (corrected), loads = normal_loads(p, a_del) (the same for the three stages of a step). P:
+    the motors' electrical power (legacy), the cells' power (corrected). governed: the
+    corrected cut-off limit may act (False while locating the arrival at v_cut). hint: the
+    curve's index at the last evaluation, where its look-up starts (the look-up is on the path
+    from v to dv/dt; the index and the interval's ends then need not wait for omega: 14 % of a
+    legacy step). windup: whether the corrected integrator stops: AUTO_WINDUP by the pedal
+    command (C 10), or held at 0 (integrating) or 1 (stopped) through a step that locates the
+    switch.
     """
     corrected = p[CORRECTED] != 0.0
     v = v_state if v_state > 0.0 else 0.0  # limited integrator: a state <= 0 reads as 0
@@ -516,7 +518,8 @@ def _split_step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, 
             v_evt, i_evt, x_evt, e_evt = v_n, i_n, x0 + dx, e0 + de
             if abs(g) <= 1e-13 * abs(limit) or hi - lo <= 1e-13 * h or iterations >= _EVENT_ITERATIONS:
                 rest = True
-                t_s, v_s, i_s, length, held_s, mode_s = t + tau, v_cut if arrival else v_evt, i_evt, h - tau, held1, mode1
+                t_s, v_s, i_s = t + tau, v_cut if arrival else v_evt, i_evt
+                length, held_s, mode_s = h - tau, held1, mode1
                 continue
             if (g < 0.0) == (g_lo < 0.0):
                 lo, g_lo = tau, g
