@@ -1,4 +1,5 @@
 """Longitudinal simulator: legacy golden values (legacy-longitudinal.md), corrected rules (corrected.md 8-12)."""
+import dataclasses
 import math
 
 import numpy as np
@@ -289,6 +290,38 @@ def test_corrected_converges(motors, us06, motor, kwargs):
         assert acc1.accel_0_100 == pytest.approx(acc2.accel_0_100, rel=1e-4)
     assert rng1.range == pytest.approx(rng2.range, rel=1e-4)
     assert rng1.stop_reason == "battery" and rng1.energy_used == pytest.approx(0.95 * veh.battery_energy)
+
+
+@pytest.mark.parametrize("kwargs", [{}, dict(configuration="AWD4", drive_ratio=3.0)])
+def test_corrected_launch_converges(motors, kwargs):
+    """0-100 at the step is that at an eighth of it to 1e-6: the road load's constant term acts
+    from rest, so the launch has no jump in it (it switched on at v > 0: 1.2e-5 off at 0.02 s)."""
+    veh = design(legacy=False, **kwargs)
+    h = lon.CORRECTED_TIME_STEP
+    coarse, fine = (accel_run(veh, motors["A"], step).accel_0_100 for step in (h, h / 8))
+    assert coarse == pytest.approx(fine, rel=1e-6)
+
+
+@pytest.mark.parametrize("motor, kwargs", [("A", dict(configuration="FWD1", drive_ratio=7.0, battery_kwh=60.0)),
+                                           ("B", dict(configuration="RWD2", drive_ratio=9.0, battery_kwh=60.0))])
+def test_integrator_switches_are_located(motors, us06, motor, kwargs):
+    """Cars too weak for US06 saturate the pedal often; the integrator's stops and restarts
+    (C 10) are located inside their steps, so a lap's distance at the step is that at an
+    eighth of it to 1e-8 (3e-7 to 5e-7 off with the switch smeared over the step)."""
+    veh = design(legacy=False, **kwargs)
+    h = lon.CORRECTED_TIME_STEP
+    coarse, fine = (lon.cycle_run(veh, motors[motor], us06, step) for step in (h, h / 8))
+    assert coarse.speed_error > 20 / 3.6  # [m/s] it cannot follow the cycle
+    assert coarse.distance == pytest.approx(fine.distance, rel=1e-8)
+
+
+def test_car_that_cannot_overcome_the_road_load_stays_at_rest(motors, us06):
+    """A drive force below the road load's constant term (20 kN here) does not move the car:
+    at rest it is static friction (it used to creep 28 m over the lap, at up to 1 cm/s)."""
+    stuck = dataclasses.replace(design(legacy=False), road_load=(20_000.0, 0.0, 0.45))
+    run = lon.cycle_run(stuck, motors["A"], us06)
+    assert run.distance == 0.0 and not np.any(run.trace.speed)
+    assert not np.any(run.trace.acceleration)  # at rest the car's acceleration is 0
 
 
 def test_corrected_car_reaches_and_holds_its_cutoff(motors, us06):
