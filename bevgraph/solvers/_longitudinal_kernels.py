@@ -544,7 +544,7 @@ def _error_between(e0, e1, hdv0, hdv1, dr):
     is the largest) or an end is missing (NaN). The sampled maximum is off by O(h^2); this, by
     O(h^4) (at 0.04 s: 2e-4 against 1e-5 of the error)."""
     d0, d1 = hdv0 - dr, hdv1 - dr  # the error's slopes, per unit of the step
-    if not d0 * d1 < 0.0:
+    if not (d0 * d1 < 0.0 and math.isfinite(e0) and math.isfinite(e1)):
         return 0.0
     a = 6.0 * (e0 - e1) + 3.0 * (d0 + d1)  # e'(u) = a u^2 + b u + d0, 0 <= u <= 1
     b = 6.0 * (e1 - e0) - 4.0 * d0 - 2.0 * d1

@@ -413,3 +413,18 @@ def test_cycle_time_is_fmod_exactly(period):
     inv = 1.0 / period if period == math.floor(period) else 0.0  # as _simulate sets it
     got = np.array([lon._k._cycle_time(cyc_t, t, inv) for t in times[::97]])
     assert np.array_equal(got, np.fmod(times[::97], period))
+
+
+def test_error_between_major_steps_is_the_hermite_maximum():
+    """The tracking error's largest value inside a step (corrected runs): the cubic Hermite
+    through the ends. A parabola 4u(1 - u) is reproduced exactly (1 at u = 1/2), a cubic
+    too; slopes of one sign leave the ends as the largest (0); the cycle's rise dr is taken
+    off the speed's slopes."""
+    between = lon._k._error_between
+    assert between(0.0, 0.0, 4.0, -4.0, 0.0) == pytest.approx(1.0, rel=1e-15)
+    assert between(0.0, 0.0, 5.0, -3.0, 1.0) == pytest.approx(1.0, rel=1e-15)  # the same, dr = 1
+    # e(u) = u - 2u^3 / 3 ... on [0, 1]: e(0) = 0, e(1) = 1/3, e'(0) = 1, e'(1) = -1, max at u = 1/sqrt(2)
+    u = 1 / math.sqrt(2)
+    assert between(0.0, 1 / 3, 1.0, -1.0, 0.0) == pytest.approx(u - 2 * u**3 / 3, rel=1e-14)
+    assert between(0.0, 1.0, 0.5, 2.0, 0.0) == 0.0
+    assert between(math.nan, 1.0, 1.0, -1.0, 0.0) == 0.0  # no step before
