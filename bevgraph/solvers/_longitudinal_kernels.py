@@ -45,10 +45,12 @@ SCALE_MAP_SPEED, SCALE_MAP_TORQUE = range(2)
 # cycle search compares with and its counters, PERIOD the result; SPEED_ERROR: the largest
 # |v - v_cycle| so far (corrected: between the major steps too, see _error_between); STAGE_V_MAX:
 # the largest speed of any stage; DV_PREV, CYCLE_PREV: dv/dt and the cycle's speed at the
-# previous major step, NaN where that step was not simulated)
+# previous major step, NaN where that step was not simulated; NEAR_MISS, NEAR_MISS_X: the
+# corrected range runs' closest approach of E to the useful energy at an earlier peak and its x,
+# E_RISING whether E rose into the previous step: see _near_miss)
 (V, I, X, E, A_DEL, V_MAX, T_MARK, T_MARK_INTERP, V_PREV, X_PREV, E_PREV, X_END, T_END,
  LAST_V, LAST_I, LAST_A, SEEN_V, SEEN_I, SEEN_A, SEEN_POWER, SEEN_STEPS, PERIOD, SPEED_ERROR,
- STAGE_V_MAX, DV_PREV, CYCLE_PREV, N_STATE) = range(27)
+ STAGE_V_MAX, DV_PREV, CYCLE_PREV, NEAR_MISS, NEAR_MISS_X, E_RISING, N_STATE) = range(30)
 
 # ---- log rows (one column per major step)
 # (LOG_DX, LOG_DE: the step's increments of x and E, x_{k+1} = x_k + dx_k)
@@ -560,6 +562,21 @@ def _error_between(e0, e1, hdv0, hdv1, dr):
 
 
 @njit(**_JIT)
+def _near_miss(p, s, e):
+    """At a major step with energy used e [J]: was the step before (s[E_PREV], s[X_PREV]) a peak
+    below the useful energy (E rose into it and does not rise out of it, regeneration)? Keeps
+    the smallest such margin in s[NEAR_MISS] [J] and its distance in s[NEAR_MISS_X] [m]. Where
+    the margin is within the integration's error the run could as well have ended there: the
+    range is discontinuous in the design at such a point."""
+    rising = e > s[E_PREV]
+    if s[E_RISING] != 0.0 and not rising:
+        margin = p[E_USEFUL] - s[E_PREV]
+        if 0.0 < margin < s[NEAR_MISS]:
+            s[NEAR_MISS], s[NEAR_MISS_X] = margin, s[X_PREV]
+    s[E_RISING] = 1.0 if rising else 0.0
+
+
+@njit(**_JIT)
 def _stop_code(p, s, k, k_stop, t, v, x, e):
     """The stop rules at major step k (t, its speed v, x and E): the first step with no useful
     energy left (L §6; X_END and T_END interpolated from the step before), the stop speed, the
@@ -620,16 +637,20 @@ def replay_flat_out(p, cyc_t, cyc_v, s, k, k_stop, n_max, cycle):
 
 
 @njit(**_JIT)
-def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, n_max, lap, first):
+def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, n_max, lap, first, lap_energy, lap_distance):
     """Where a run that repeats a lap ends within it: the steps k, k + 1 ... of the run are those
     of lap from column first on, shifted to start from s's x and E (at step k) as _shifted
     moves them. Applies run_segment's stop rules (_stop_code: X_END and T_END interpolated as
-    there) to the first n_max of them. Returns (steps up to and including the stop, code,
-    their largest |v - v_cycle|); code SEGMENT_END when the run does not end there (then the
-    steps are all the lap's from first, and s is as it was).
+    there) to the first n_max of them, and, corrected, the near-miss watch (_near_miss).
+    Returns (steps up to and including the stop, code, their largest |v - v_cycle|); code
+    SEGMENT_END when the run does not end there (then the steps are all the lap's from first,
+    and s is as it was). lap_energy, lap_distance: of a lap that was jumped just before this
+    one (else NaN): its steps after the stop's phase are watched too (this lap, lower by them).
     """
     h = p[H]
     e_prev, x_prev = s[E_PREV], s[X_PREV]
+    near, near_x, rising = s[NEAR_MISS], s[NEAR_MISS_X], s[E_RISING]
+    watch_near = p[CORRECTED] != 0.0 and p[BATTERY_STOP] != 0.0
     worst = 0.0
     n = lap.shape[1] - first
     for j in range(n):
@@ -641,12 +662,33 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, n_max, lap, first):
         v = lap[LOG_V, c]
         worst = max(worst, abs(v - cycle_speed(p, cyc_t, cyc_v, t, _lap_start(p, cyc_t, t))))
         if j < n_max:
+            if watch_near:
+                _near_miss(p, s, e)
             code = _stop_code(p, s, m, k_stop, t, v, x, e)
             if code != SEGMENT_END:
+                if watch_near and not math.isnan(lap_energy):
+                    _near_miss_before(p, s, lap, c + 1, s[E] - lap_energy - lap[LOG_E, first],
+                                      s[X] - lap_distance - lap[LOG_X, first])
                 return j + 1, code, worst
             s[E_PREV], s[X_PREV] = e, x  # the interpolation's step before
     s[E_PREV], s[X_PREV] = e_prev, x_prev
+    s[NEAR_MISS], s[NEAR_MISS_X], s[E_RISING] = near, near_x, rising
     return n, SEGMENT_END, worst
+
+
+@njit(**_JIT)
+def _near_miss_before(p, s, lap, start, e_shift, x_shift):
+    """The near-miss watch over lap's columns start .. end as the lap jumped before the last one
+    ran them (E = lap E + e_shift, x = lap x + x_shift): peaks there come within a lap of the
+    stop too. The watch's state in s is the last lap's, so it is kept and put back."""
+    e_prev, x_prev, rising = s[E_PREV], s[X_PREV], s[E_RISING]
+    s[E_RISING] = 0.0
+    for c in range(start, lap.shape[1]):
+        e, x = lap[LOG_E, c] + e_shift, lap[LOG_X, c] + x_shift
+        if c > start:
+            _near_miss(p, s, e)
+        s[E_PREV], s[X_PREV] = e, x
+    s[E_PREV], s[X_PREV], s[E_RISING] = e_prev, x_prev, rising
 
 
 @njit(**_JIT)
@@ -681,6 +723,7 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     windup = p[WATCH_WINDUP] != 0.0
     merge, merge_tol = p[MERGE_TOL] > 0.0, p[MERGE_TOL]
     locate_windup = corrected and p[USE_DRIVER] != 0.0
+    watch_near = corrected and p[BATTERY_STOP] != 0.0
     hint = np.int64(0)
     lap_start = next_lap = -math.inf  # set at the first step
     for j in range(n_steps):
@@ -733,6 +776,8 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         if math.isnan(s[T_MARK]) and v >= p[V_MARK]:
             s[T_MARK] = t
             s[T_MARK_INTERP] = t - h * (v - p[V_MARK]) / (v - s[V_PREV])
+        if watch_near:
+            _near_miss(p, s, e0)
         if not (math.isfinite(v0) and math.isfinite(i0) and math.isfinite(e0)):
             code = NON_FINITE
         else:

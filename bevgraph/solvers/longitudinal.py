@@ -305,12 +305,17 @@ class RangeRun(_Run):
     |v - v_cycle| over every simulated and replayed step [m/s] (how well the car followed the
     cycle); end_speed: the speed at the last step [m/s]; laps_merged: 1 when a lap was finished
     as the lap before (corrected, see _merge_lap), else 0; steps_flat_out: the steps replayed
-    once a legacy car's PI had wound up for good (see _replay_flat_out). The trace holds the first lap from rest
+    once a legacy car's PI had wound up for good (see _replay_flat_out); near_miss [J],
+    near_miss_distance [m] (corrected; inf and nan when there is none): the closest the energy
+    used came to the useful energy at an earlier peak, before a regeneration dip, and where.
+    Where near_miss is within the integration's error (about 1e-5 of the useful energy), the
+    range could as well be near_miss_distance: the range jumps there as the design changes.
+    The trace holds the first lap from rest
     and the step at its end (what the figures and the continuous-torque check read), not the
     whole run.
     """
 
-    UNITS: ClassVar[dict[str, str]] = {'range': 'm', 'energy_used': 'J', 'energy_per_km': 'Wh/km', 'lap_energy': 'J', 'lap_distance': 'm', 'end_time': 's', 'speed_error': 'm/s', 'end_speed': 'm/s'}  # of the fields, for people (explain)
+    UNITS: ClassVar[dict[str, str]] = {'range': 'm', 'energy_used': 'J', 'energy_per_km': 'Wh/km', 'lap_energy': 'J', 'lap_distance': 'm', 'end_time': 's', 'speed_error': 'm/s', 'end_speed': 'm/s', 'near_miss': 'J', 'near_miss_distance': 'm'}  # of the fields, for people (explain)
 
     range: float
     energy_used: float
@@ -324,6 +329,8 @@ class RangeRun(_Run):
     laps_replayed: int = 0
     laps_merged: int = 0
     steps_flat_out: int = 0
+    near_miss: float = math.inf
+    near_miss_distance: float = math.nan
 
 
 @dataclass(frozen=True, eq=False)
@@ -504,6 +511,7 @@ def _initial_state() -> np.ndarray:
     s[_k.SEEN_V] = s[_k.SEEN_I] = s[_k.SEEN_A] = math.nan
     s[_k.SEEN_POWER] = 1.0
     s[_k.DV_PREV] = s[_k.CYCLE_PREV] = math.nan  # no step before the first
+    s[_k.NEAR_MISS], s[_k.NEAR_MISS_X] = math.inf, math.nan
     return s
 
 
@@ -612,8 +620,9 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
                 out.lap_energy, out.lap_distance = s[_k.E] - previous[_k.E], s[_k.X] - previous[_k.X]
                 k = _skip_laps(p, s, k, out, lap_steps, k_stop)
                 if log.shape[1] == lap_steps:
+                    jumped = (out.lap_energy, out.lap_distance) if out.laps_skipped else (math.nan, math.nan)
                     replay, code = _replay_lap(p, s, k, log, k_stop, max_steps - simulated, cyc_t, cyc_v,
-                                               whole=keep is None)
+                                               whole=keep is None, jumped=jumped)
                     if replay is not None:
                         log = replay
                         if keep is None:
@@ -699,13 +708,15 @@ def _skip_laps(p, s, k: int, out: _Outcome, lap_steps: int, k_stop: int) -> int:
 
 
 def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int, cyc_t, cyc_v, *, first: int = 0,
-                whole: bool = True):
+                whole: bool = True, jumped: tuple[float, float] = (math.nan, math.nan)):
     """End the run on the lap that starts at step k from the boundary state s, replayed from lap
     (from its column first on).
 
     lap is the log of the last simulated lap, which started from the state s repeats (v, I,
     a_del); the lap from s is that trajectory shifted to step k and by s's energy and distance.
-    The kernel's replay_lap applies run_segment's stop rules to the shifted steps. Returns (log
+    The kernel's replay_lap applies run_segment's stop rules to the shifted steps (jumped: the
+    energy and distance of the lap jumped just before, whose tail the near-miss watch reads
+    too). Returns (log
     of the replayed steps up to the stop, or of the stop step alone unless whole, code), adds
     their speed error and leaves in s the bookkeeping of the stop step (X, E, *_PREV, A_DEL,
     X_END, T_END; V and I stay those of the boundary); (None, None) and s unchanged when the
@@ -715,7 +726,7 @@ def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int, cyc_t, 
     (and the repeated state matches only to a tolerance), so the stop step could differ from a
     re-simulation only where E_useful - E_k is within such rounding (~1e-6 J) of 0.
     """
-    n, code, worst = _k.replay_lap(p, cyc_t, cyc_v, s, k, k_stop, budget, lap, first)
+    n, code, worst = _k.replay_lap(p, cyc_t, cyc_v, s, k, k_stop, budget, lap, first, *jumped)
     if code == _k.SEGMENT_END:
         return None, None
     stop = first + n  # lap column after the stop step's
@@ -834,7 +845,8 @@ def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpola
                     lap_distance=float(out.lap_distance), laps_skipped=out.laps_skipped,
                     end_time=float(end_time), speed_error=out.speed_error, end_speed=float(out.end[_k.LOG_V]),
                     laps_replayed=out.laps_replayed, laps_merged=out.laps_merged,
-                    steps_flat_out=out.steps_flat_out)
+                    steps_flat_out=out.steps_flat_out, near_miss=float(out.state[_k.NEAR_MISS]),
+                    near_miss_distance=float(out.state[_k.NEAR_MISS_X]))
 
 
 # ------------------------------------------------------------------ corrected profile

@@ -177,10 +177,22 @@ def range(range_run):
     return range_run.range / 1000
 
 
-@node("km/h", eq="max |v − v_cycle| over every major step of the range run", role="performance")
+@node("km/h", eq="max |v − v_cycle| over every major step of the range run (corrected: between them too)",
+      role="performance")
 def cycle_tracking_error(range_run):
     """Largest deviation from the drive cycle's speed in the range run (both profiles report it)."""
     return range_run.speed_error * 3.6
+
+
+@node("kJ", profile="corrected", eq="min over the peaks of E_used before the end of (E_useful − E_used)")
+def range_near_miss(range_run):
+    """How close the energy used came to the useful energy at an earlier peak: near 0, the range can jump.
+
+    The peak is one followed by regeneration, before the range run ended (infinite if there is
+    none). Within the integration's error, about 1e-5 of the useful energy, the run could as
+    well have ended at that peak (the range run's near_miss_distance): the range jumps there
+    as the design changes."""
+    return range_run.near_miss / 1000
 
 
 @node("km/h", profile="corrected", inputs={"cycle_tracking_tolerance": "km/h", "cycle_tracking_error": "km/h"},

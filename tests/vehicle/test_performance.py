@@ -134,3 +134,18 @@ def test_corrected_time_step_is_an_input_the_runs_use():
     for name in ("range", "accel_0_100", "energy_per_km"):
         assert coarse.value(name) == pytest.approx(default.value(name), rel=1e-4), name
     assert coarse.value("range") != default.value("range")
+
+
+def test_range_near_miss_flags_a_range_that_can_jump():
+    """A design whose energy peaks 0.11 kJ short of the useful energy (103 MJ), 59 m before the
+    run ends: the range could as well be 59 m shorter (at 0.04 s it is). The same near miss
+    with every lap simulated; the final design's is far (91 kJ)."""
+    m = bevgraph.load("models/aue881_sweep.toml", "corrected", cache=False).set(
+        configuration="FWD2", motor="A", battery_capacity="30 kWh", drive_ratio=6)
+    run = m.value("range_run")
+    assert 0.05 < m.value("range_near_miss") < 0.2
+    assert 40.0 < run.range - run.near_miss_distance < 80.0  # [m]
+    full = sim.range_run(m.value("corrected_plant"), m.value("traction_motor"), m.value("cycle"), periodic=False)
+    assert full.near_miss == pytest.approx(run.near_miss, rel=1e-3)
+    assert full.near_miss_distance == pytest.approx(run.near_miss_distance, abs=1.0)
+    assert bevgraph.load(cache=False).value("range_near_miss") == pytest.approx(91.2, rel=1e-2)
