@@ -637,15 +637,17 @@ def replay_flat_out(p, cyc_t, cyc_v, s, k, k_stop, n_max, cycle):
 
 
 @njit(**_JIT)
-def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, n_max, lap, first, lap_energy, lap_distance):
+def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, n_max, lap, first, lap_energy, lap_distance, run_steps):
     """Where a run that repeats a lap ends within it: the steps k, k + 1 ... of the run are those
     of lap from column first on, shifted to start from s's x and E (at step k) as _shifted
     moves them. Applies run_segment's stop rules (_stop_code: X_END and T_END interpolated as
     there) to the first n_max of them, and, corrected, the near-miss watch (_near_miss).
     Returns (steps up to and including the stop, code, their largest |v - v_cycle|); code
     SEGMENT_END when the run does not end there (then the steps are all the lap's from first,
-    and s is as it was). lap_energy, lap_distance: of a lap that was jumped just before this
-    one (else NaN): its steps after the stop's phase are watched too (this lap, lower by them).
+    and s is as it was, but for the near-miss watch where run_steps: the steps are the run's
+    whether it ends there or not, the rest of a merged lap). lap_energy, lap_distance: of a
+    lap that was jumped just before this one (else NaN): its steps after the stop's phase are
+    watched too (this lap, lower by them).
     """
     h = p[H]
     e_prev, x_prev = s[E_PREV], s[X_PREV]
@@ -667,20 +669,22 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, n_max, lap, first, lap_energy, lap
             code = _stop_code(p, s, m, k_stop, t, v, x, e)
             if code != SEGMENT_END:
                 if watch_near and not math.isnan(lap_energy):
-                    _near_miss_before(p, s, lap, c + 1, s[E] - lap_energy - lap[LOG_E, first],
-                                      s[X] - lap_distance - lap[LOG_X, first])
+                    _near_miss_before(p, s, lap, c, s[E] - lap_energy - lap[LOG_E, first],
+                                      s[X] - lap_distance - lap[LOG_X, first], s[E], s[X])
                 return j + 1, code, worst
             s[E_PREV], s[X_PREV] = e, x  # the interpolation's step before
     s[E_PREV], s[X_PREV] = e_prev, x_prev
-    s[NEAR_MISS], s[NEAR_MISS_X], s[E_RISING] = near, near_x, rising
+    if not run_steps:
+        s[NEAR_MISS], s[NEAR_MISS_X], s[E_RISING] = near, near_x, rising
     return n, SEGMENT_END, worst
 
 
 @njit(**_JIT)
-def _near_miss_before(p, s, lap, start, e_shift, x_shift):
+def _near_miss_before(p, s, lap, start, e_shift, x_shift, e_end, x_end):
     """The near-miss watch over lap's columns start .. end as the lap jumped before the last one
-    ran them (E = lap E + e_shift, x = lap x + x_shift): peaks there come within a lap of the
-    stop too. The watch's state in s is the last lap's, so it is kept and put back."""
+    ran them (E = lap E + e_shift, x = lap x + x_shift), then its end (e_end, x_end: the last
+    lap's start): peaks there come within a lap of the stop too. Column start, the stop's
+    phase, only leads in. The watch's state in s is the last lap's, so it is kept and put back."""
     e_prev, x_prev, rising = s[E_PREV], s[X_PREV], s[E_RISING]
     s[E_RISING] = 0.0
     for c in range(start, lap.shape[1]):
@@ -688,6 +692,7 @@ def _near_miss_before(p, s, lap, start, e_shift, x_shift):
         if c > start:
             _near_miss(p, s, e)
         s[E_PREV], s[X_PREV] = e, x
+    _near_miss(p, s, e_end)
     s[E_PREV], s[X_PREV], s[E_RISING] = e_prev, x_prev, rising
 
 

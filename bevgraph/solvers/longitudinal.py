@@ -606,8 +606,9 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
         if out.code == _k.MERGES:
             rest = ref.shape[1] - done
             into = buffer[:, done:done + rest] if keep is not None and buffer.shape[1] >= done + rest else None
-            tail, out.code = _merge_lap(p, s, k, done, ref, previous, k_stop, max_steps - simulated,
-                                        cyc_t, cyc_v, into, whole=keep is None)
+            # (the merged steps are not simulated: the step budget does not bound their stop rules)
+            tail, out.code = _merge_lap(p, s, k, done, ref, previous, k_stop, rest, cyc_t, cyc_v, into,
+                                        whole=keep is None)
             if keep is None:
                 head.append(tail)
             log = buffer[:, :done + rest] if tail is into else np.concatenate((log, tail), axis=1)
@@ -616,19 +617,27 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
         if out.code != _k.SEGMENT_END:
             break
         if lap_steps and jump and math.isnan(out.lap_energy):
-            if previous is not None and _repeats(previous, s, tolerance):
+            if previous is not None and log.shape[1] == lap_steps and _repeats(previous, s, tolerance):
                 out.lap_energy, out.lap_distance = s[_k.E] - previous[_k.E], s[_k.X] - previous[_k.X]
-                k = _skip_laps(p, s, k, out, lap_steps, k_stop)
-                if log.shape[1] == lap_steps:
+                # a corrected lap's energy can peak above its end value (regeneration after the
+                # peak); legacy draws no energy back (its jumps stay as they were, bit for bit)
+                rise = (max(out.lap_energy, float(np.max(log[_k.LOG_E]) - log[_k.LOG_E, 0])) if p[_k.CORRECTED]
+                        else out.lap_energy)
+                k = _skip_laps(p, s, k, out, lap_steps, k_stop, rise)
+                replay = None
+                for _ in range(math.ceil(rise / out.lap_energy) + 1 if out.lap_energy > 0.0 else 1):
                     jumped = (out.lap_energy, out.lap_distance) if out.laps_skipped else (math.nan, math.nan)
                     replay, code = _replay_lap(p, s, k, log, k_stop, max_steps - simulated, cyc_t, cyc_v,
                                                whole=keep is None, jumped=jumped)
-                    if replay is not None:
-                        log = replay
-                        if keep is None:
-                            head.append(replay)
-                        out.code, out.laps_replayed = code, 1
+                    if replay is not None or rise <= out.lap_energy or k + lap_steps > k_stop:
                         break
+                    k = _skip_laps(p, s, k, out, lap_steps, k_stop, rise, laps=1)  # replayed: no stop in it
+                if replay is not None:
+                    log = replay
+                    if keep is None:
+                        head.append(replay)
+                    out.code, out.laps_replayed = code, 1
+                    break
             previous = s.copy()
             last_lap = log if log.shape[1] == lap_steps else None
     else:
@@ -671,7 +680,7 @@ def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k
     ``into`` when given, SEGMENT_END) with s at the end of the lap: the lap before's end state
     (v, I, a_del), so the lap boundaries repeat.
     """
-    replay, code = _replay_lap(p, s, k, before, k_stop, budget, cyc_t, cyc_v, first=j, whole=whole)
+    replay, code = _replay_lap(p, s, k, before, k_stop, budget, cyc_t, cyc_v, first=j, whole=whole, run_steps=True)
     if replay is not None:
         return replay, code
     rest = _shifted(p, s, k, before, j, before.shape[1], into=into)
@@ -689,26 +698,35 @@ def _repeats(a: np.ndarray, b: np.ndarray, tolerance: float) -> bool:
     return all(_k.same(a[i], b[i], tolerance) for i in (_k.V, _k.I, _k.A_DEL))
 
 
-def _skip_laps(p, s, k: int, out: _Outcome, lap_steps: int, k_stop: int) -> int:
-    """Advance the boundary state s (at step k) by the whole laps that end before the stop.
+def _skip_laps(p, s, k: int, out: _Outcome, lap_steps: int, k_stop: int, rise: float,
+               laps: int | None = None) -> int:
+    """Advance the boundary state s (at step k) by the whole laps that end before the stop (or by
+    `laps` of them, already checked to end before it).
 
     The jump keeps the energy at the new boundary below the useful energy, so the run still
     ends at the first major step with nothing left, within the next lap or at its end; it never
-    jumps past the stop step. Returns the new k.
+    jumps past the stop step. rise [J]: the largest energy a lap reaches above its start; where
+    it is more than the lap's energy (regeneration after a peak), every jumped lap's peak is
+    kept below the useful energy too, or the run would jump past a lap in which it ends.
+    Returns the new k.
     """
-    laps_left = (k_stop - k) // lap_steps - 1
-    if p[_k.BATTERY_STOP] != 0.0 and out.lap_energy > 0.0:
-        laps_left = min(laps_left, math.ceil((p[_k.E_USEFUL] - s[_k.E]) / out.lap_energy) - 1)
-    j = max(0, laps_left)
+    if laps is None:
+        laps = (k_stop - k) // lap_steps - 1
+        if p[_k.BATTERY_STOP] != 0.0 and out.lap_energy > 0.0:
+            left = p[_k.E_USEFUL] - s[_k.E]
+            laps = min(laps, math.ceil(left / out.lap_energy) - 1)
+            if rise > out.lap_energy:  # the last jumped lap starts at s[E] + (j - 1) lap energies
+                laps = min(laps, math.ceil((left - rise - 1e-9 * p[_k.E_USEFUL]) / out.lap_energy))
+    j = max(0, laps)
     for idx, prev, step in ((_k.E, _k.E_PREV, out.lap_energy), (_k.X, _k.X_PREV, out.lap_distance)):
         s[idx] += j * step
         s[prev] += j * step
-    out.laps_skipped = j
+    out.laps_skipped += j
     return k + j * lap_steps
 
 
 def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int, cyc_t, cyc_v, *, first: int = 0,
-                whole: bool = True, jumped: tuple[float, float] = (math.nan, math.nan)):
+                whole: bool = True, jumped: tuple[float, float] = (math.nan, math.nan), run_steps: bool = False):
     """End the run on the lap that starts at step k from the boundary state s, replayed from lap
     (from its column first on).
 
@@ -716,7 +734,8 @@ def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int, cyc_t, 
     a_del); the lap from s is that trajectory shifted to step k and by s's energy and distance.
     The kernel's replay_lap applies run_segment's stop rules to the shifted steps (jumped: the
     energy and distance of the lap jumped just before, whose tail the near-miss watch reads
-    too). Returns (log
+    too; run_steps: the steps are the run's own whether it ends in them or not, as a merged
+    lap's rest, so the near-miss watch keeps them). Returns (log
     of the replayed steps up to the stop, or of the stop step alone unless whole, code), adds
     their speed error and leaves in s the bookkeeping of the stop step (X, E, *_PREV, A_DEL,
     X_END, T_END; V and I stay those of the boundary); (None, None) and s unchanged when the
@@ -726,7 +745,7 @@ def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int, cyc_t, 
     (and the repeated state matches only to a tolerance), so the stop step could differ from a
     re-simulation only where E_useful - E_k is within such rounding (~1e-6 J) of 0.
     """
-    n, code, worst = _k.replay_lap(p, cyc_t, cyc_v, s, k, k_stop, budget, lap, first, *jumped)
+    n, code, worst = _k.replay_lap(p, cyc_t, cyc_v, s, k, k_stop, budget, lap, first, *jumped, run_steps)
     if code == _k.SEGMENT_END:
         return None, None
     stop = first + n  # lap column after the stop step's

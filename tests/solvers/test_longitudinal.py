@@ -324,6 +324,32 @@ def test_car_that_cannot_overcome_the_road_load_stays_at_rest(motors, us06):
     assert not np.any(run.trace.acceleration)  # at rest the car's acceleration is 0
 
 
+def test_lap_jump_stops_in_a_lap_whose_energy_peaks_above_its_end(motors, us06):
+    """With regeneration a lap's energy peaks above its end value (the cycle ends braking). The
+    jump keeps every jumped lap's peak below the useful energy, and the laps after it are
+    replayed until one ends the run: the range of the run that simulates every lap (to 1e-9).
+    The jump used to bound only the lap boundaries and went past the lap the battery ran out in
+    (+0.22 % here)."""
+    veh = dataclasses.replace(design(legacy=False, battery_kwh=26.0), regen_fraction=0.8)
+    jumped, every = (range_run(veh, motors["A"], us06, periodic=periodic) for periodic in (True, False))
+    assert jumped.laps_skipped > 0 and jumped.laps_replayed == 1
+    assert jumped.range == pytest.approx(every.range, rel=1e-9)
+    assert jumped.near_miss == pytest.approx(every.near_miss, rel=1e-6)
+
+
+def test_merged_lap_stops_past_the_step_budget(motors, us06):
+    """A lap merged into the one before is not simulated, so the step budget does not cut its
+    stop rules: a run whose budget ends before the battery does, in the merged rest, still
+    stops where it would with no budget (it went on 29 % too far)."""
+    veh = design(legacy=False, battery_kwh=5.0)
+    free = range_run(veh, motors["A"], us06)
+    tight = range_run(veh, motors["A"], us06, max_steps=45_000)
+    assert free.laps_merged == tight.laps_merged == 1 and tight.finished
+    assert tight.range == free.range and tight.end_time == free.end_time
+    cut = range_run(veh, motors["A"], us06, max_steps=30_001)  # the budget ends a step into lap 2
+    assert not cut.finished and cut.laps_skipped == 0
+
+
 def test_corrected_car_reaches_and_holds_its_cutoff(motors, us06):
     """A car whose cycle runs at its cut-off speed (motor B, drive ratio 7: 113.7 km/h against
     US06's 129) arrives there and is held (C 9): its range at the step is that at a quarter of
