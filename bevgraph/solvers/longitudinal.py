@@ -627,7 +627,9 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
                 replay = None
                 for _ in range(math.ceil(rise / out.lap_energy) + 1 if out.lap_energy > 0.0 else 1):
                     jumped = (out.lap_energy, out.lap_distance) if out.laps_skipped else (math.nan, math.nan)
-                    replay, code = _replay_lap(p, s, k, log, k_stop, max_steps - simulated, cyc_t, cyc_v,
+                    # (replayed steps are not simulated: the step budget does not cut their stop rules,
+                    # and a lap replayed in full with no stop in it can be jumped)
+                    replay, code = _replay_lap(p, s, k, log, k_stop, lap_steps, cyc_t, cyc_v,
                                                whole=keep is None, jumped=jumped)
                     if replay is not None or rise <= out.lap_energy or k + lap_steps > k_stop:
                         break

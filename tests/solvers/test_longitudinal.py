@@ -350,6 +350,19 @@ def test_merged_lap_stops_past_the_step_budget(motors, us06):
     assert not cut.finished and cut.laps_skipped == 0
 
 
+def test_laps_replayed_after_a_jump_are_not_cut_by_the_step_budget(motors):
+    """After the jump the laps are replayed in full, whatever steps the budget has left: a
+    replay cut short had its lap jumped as if the battery could not run out in it (0.46 %
+    too far with two laps' budget on HWFET)."""
+    hwfet = builtin_cycle("hwfet")
+    veh = dataclasses.replace(design(legacy=False, battery_kwh=47.0), regen_fraction=0.8)
+    free = range_run(veh, motors["C"], hwfet)
+    lap = lon._lap_steps(hwfet, lon.CORRECTED_TIME_STEP)
+    tight = range_run(veh, motors["C"], hwfet, max_steps=2 * lap)
+    assert free.laps_skipped > 1 and tight.finished
+    assert tight.range == pytest.approx(free.range, rel=1e-12)
+
+
 def test_corrected_car_reaches_and_holds_its_cutoff(motors, us06):
     """A car whose cycle runs at its cut-off speed (motor B, drive ratio 7: 113.7 km/h against
     US06's 129) arrives there and is held (C 9): its range at the step is that at a quarter of
