@@ -148,14 +148,15 @@ def _cycle_time(cyc_t, t, period_inv):
 @njit(**_JIT)
 def _lap_start(p, cyc_t, t):
     """Start [s] of the lap that t is in (a whole number of periods, exact), NaN where the
-    period is not a whole number (then _into_lap takes fmod)."""
+    period is not a whole number (then _into_lap takes the remainder itself)."""
     return t - _cycle_time(cyc_t, t, p[CYCLE_PERIOD_INV]) if p[CYCLE_PERIOD_INV] != 0.0 else math.nan
 
 
 @njit(**_JIT)
 def _into_lap(p, cyc_t, t, lap_start):
     """t mod period, exactly as _cycle_time, for t from lap_start (_lap_start of t or of a time
-    less than a period before it): one subtraction, each exact (see _cycle_time)."""
+    less than a period before it): one subtraction, each exact (see _cycle_time). lap_start
+    NaN: not known (a replayed step), _cycle_time's remainder."""
     if math.isnan(lap_start):
         return _cycle_time(cyc_t, t, p[CYCLE_PERIOD_INV])
     tau = t - lap_start
@@ -627,7 +628,7 @@ def replay_flat_out(p, cyc_t, cyc_v, s, k, k_stop, n_max, cycle):
         m = k + n
         q = n % period
         v, t = cycle[LOG_V, q], m * h
-        s[SPEED_ERROR] = max(s[SPEED_ERROR], abs(v - cycle_speed(p, cyc_t, cyc_v, t, _lap_start(p, cyc_t, t))))
+        s[SPEED_ERROR] = max(s[SPEED_ERROR], abs(v - cycle_speed(p, cyc_t, cyc_v, t, math.nan)))
         code = _stop_code(p, s, m, k_stop, t, v, x, e)
         s[V_PREV], s[X_PREV], s[E_PREV] = v, x, e
         s[X], s[E] = x, e
@@ -637,11 +638,12 @@ def replay_flat_out(p, cyc_t, cyc_v, s, k, k_stop, n_max, cycle):
 
 
 @njit(**_JIT)
-def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, n_max, lap, first, lap_energy, lap_distance, run_steps):
+def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, lap_energy, lap_distance, run_steps):
     """Where a run that repeats a lap ends within it: the steps k, k + 1 ... of the run are those
     of lap from column first on, shifted to start from s's x and E (at step k) as _shifted
     moves them. Applies run_segment's stop rules (_stop_code: X_END and T_END interpolated as
-    there) to the first n_max of them, and, corrected, the near-miss watch (_near_miss).
+    there) to all of them (they are not simulated, so no step budget cuts them) and, corrected,
+    the near-miss watch (_near_miss).
     Returns (steps up to and including the stop, code, their largest |v - v_cycle|); code
     SEGMENT_END when the run does not end there (then the steps are all the lap's from first,
     and s is as it was, but for the near-miss watch where run_steps: the steps are the run's
@@ -662,17 +664,16 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, n_max, lap, first, lap_energy, lap
         e = s[E] + (lap[LOG_E, c] - lap[LOG_E, first])
         x = s[X] + (lap[LOG_X, c] - lap[LOG_X, first])
         v = lap[LOG_V, c]
-        worst = max(worst, abs(v - cycle_speed(p, cyc_t, cyc_v, t, _lap_start(p, cyc_t, t))))
-        if j < n_max:
-            if watch_near:
-                _near_miss(p, s, e)
-            code = _stop_code(p, s, m, k_stop, t, v, x, e)
-            if code != SEGMENT_END:
-                if watch_near and not math.isnan(lap_energy):
-                    _near_miss_before(p, s, lap, c, s[E] - lap_energy - lap[LOG_E, first],
-                                      s[X] - lap_distance - lap[LOG_X, first], s[E], s[X])
-                return j + 1, code, worst
-            s[E_PREV], s[X_PREV] = e, x  # the interpolation's step before
+        worst = max(worst, abs(v - cycle_speed(p, cyc_t, cyc_v, t, math.nan)))
+        if watch_near:
+            _near_miss(p, s, e)
+        code = _stop_code(p, s, m, k_stop, t, v, x, e)
+        if code != SEGMENT_END:
+            if watch_near and not math.isnan(lap_energy):
+                _near_miss_before(p, s, lap, c, s[E] - lap_energy - lap[LOG_E, first],
+                                  s[X] - lap_distance - lap[LOG_X, first], s[E], s[X])
+            return j + 1, code, worst
+        s[E_PREV], s[X_PREV] = e, x  # the interpolation's step before
     s[E_PREV], s[X_PREV] = e_prev, x_prev
     if not run_steps:
         s[NEAR_MISS], s[NEAR_MISS_X], s[E_RISING] = near, near_x, rising

@@ -310,9 +310,8 @@ class RangeRun(_Run):
     used came to the useful energy at an earlier peak, before a regeneration dip, and where.
     Where near_miss is within the integration's error (about 1e-5 of the useful energy), the
     range could as well be near_miss_distance: the range jumps there as the design changes.
-    The trace holds the first lap from rest
-    and the step at its end (what the figures and the continuous-torque check read), not the
-    whole run.
+    The trace holds the first lap from rest and the step at its end (what the figures and the
+    continuous-torque check read), not the whole run.
     """
 
     UNITS: ClassVar[dict[str, str]] = {'range': 'm', 'energy_used': 'J', 'energy_per_km': 'Wh/km', 'lap_energy': 'J', 'lap_distance': 'm', 'end_time': 's', 'speed_error': 'm/s', 'end_speed': 'm/s', 'near_miss': 'J', 'near_miss_distance': 'm'}  # of the fields, for people (explain)
@@ -606,8 +605,7 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
         if out.code == _k.MERGES:
             rest = ref.shape[1] - done
             into = buffer[:, done:done + rest] if keep is not None and buffer.shape[1] >= done + rest else None
-            # (the merged steps are not simulated: the step budget does not bound their stop rules)
-            tail, out.code = _merge_lap(p, s, k, done, ref, previous, k_stop, rest, cyc_t, cyc_v, into,
+            tail, out.code = _merge_lap(p, s, k, done, ref, previous, k_stop, cyc_t, cyc_v, into,
                                         whole=keep is None)
             if keep is None:
                 head.append(tail)
@@ -627,10 +625,9 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
                 replay = None
                 for _ in range(math.ceil(rise / out.lap_energy) + 1 if out.lap_energy > 0.0 else 1):
                     jumped = (out.lap_energy, out.lap_distance) if out.laps_skipped else (math.nan, math.nan)
-                    # (replayed steps are not simulated: the step budget does not cut their stop rules,
-                    # and a lap replayed in full with no stop in it can be jumped)
-                    replay, code = _replay_lap(p, s, k, log, k_stop, lap_steps, cyc_t, cyc_v,
-                                               whole=keep is None, jumped=jumped)
+                    # (a replayed lap is scanned in full: one with no stop in it can be jumped)
+                    replay, code = _replay_lap(p, s, k, log, k_stop, cyc_t, cyc_v, whole=keep is None,
+                                               jumped=jumped)
                     if replay is not None or rise <= out.lap_energy or k + lap_steps > k_stop:
                         break
                     k = _skip_laps(p, s, k, out, lap_steps, k_stop, rise, laps=1)  # replayed: no stop in it
@@ -671,7 +668,7 @@ def _replay_flat_out(p, s, k: int, log: np.ndarray, k_stop: int, budget: int, cy
     return end[:, None]
 
 
-def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k_stop: int, budget: int,
+def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k_stop: int,
                cyc_t, cyc_v, into: np.ndarray | None, whole: bool) -> tuple[np.ndarray, int]:
     """Finish a lap whose state at step k, phase j of the lap, equals that of the lap before at
     phase j (``before``: that lap's log; ``boundary``: the state at its end) with the rest of
@@ -682,7 +679,7 @@ def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k
     ``into`` when given, SEGMENT_END) with s at the end of the lap: the lap before's end state
     (v, I, a_del), so the lap boundaries repeat.
     """
-    replay, code = _replay_lap(p, s, k, before, k_stop, budget, cyc_t, cyc_v, first=j, whole=whole, run_steps=True)
+    replay, code = _replay_lap(p, s, k, before, k_stop, cyc_t, cyc_v, first=j, whole=whole, run_steps=True)
     if replay is not None:
         return replay, code
     rest = _shifted(p, s, k, before, j, before.shape[1], into=into)
@@ -727,7 +724,7 @@ def _skip_laps(p, s, k: int, out: _Outcome, lap_steps: int, k_stop: int, rise: f
     return k + j * lap_steps
 
 
-def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int, cyc_t, cyc_v, *, first: int = 0,
+def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, cyc_t, cyc_v, *, first: int = 0,
                 whole: bool = True, jumped: tuple[float, float] = (math.nan, math.nan), run_steps: bool = False):
     """End the run on the lap that starts at step k from the boundary state s, replayed from lap
     (from its column first on).
@@ -737,17 +734,18 @@ def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, budget: int, cyc_t, 
     The kernel's replay_lap applies run_segment's stop rules to the shifted steps (jumped: the
     energy and distance of the lap jumped just before, whose tail the near-miss watch reads
     too; run_steps: the steps are the run's own whether it ends in them or not, as a merged
-    lap's rest, so the near-miss watch keeps them). Returns (log
-    of the replayed steps up to the stop, or of the stop step alone unless whole, code), adds
-    their speed error and leaves in s the bookkeeping of the stop step (X, E, *_PREV, A_DEL,
-    X_END, T_END; V and I stay those of the boundary); (None, None) and s unchanged when the
-    run would not end within the lap or the step budget (then simulate it).
+    lap's rest, so the near-miss watch keeps them). The replayed steps are not simulated, so
+    the step budget does not cut them. Returns (log of the replayed steps up to the stop, or of
+    the stop step alone unless whole, code), adds their speed error and leaves in s the
+    bookkeeping of the stop step (X, E, *_PREV, A_DEL, X_END, T_END; V and I stay those of the
+    boundary); (None, None) and s unchanged (but for the near-miss watch, with run_steps) when
+    the run does not end within the lap (then simulate it or jump it).
 
     The replayed energies E = E_s + (E_lap - E_lap[0]) round differently from a re-simulation
     (and the repeated state matches only to a tolerance), so the stop step could differ from a
     re-simulation only where E_useful - E_k is within such rounding (~1e-6 J) of 0.
     """
-    n, code, worst = _k.replay_lap(p, cyc_t, cyc_v, s, k, k_stop, budget, lap, first, *jumped, run_steps)
+    n, code, worst = _k.replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, *jumped, run_steps)
     if code == _k.SEGMENT_END:
         return None, None
     stop = first + n  # lap column after the stop step's
