@@ -306,7 +306,9 @@ class ResultCache:
         self.misses += 1
         return False, None
 
-    def put(self, key: str, value: Any) -> None:
+    def put(self, key: str, value: Any, seconds: float | None = None) -> None:
+        """Keep value under key, in memory and on disk. seconds: what computing it took, if known
+        (a subclass may keep a quick result in memory only)."""
         self._remember(key, value)
         if self.folder is None:
             return

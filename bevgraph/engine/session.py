@@ -184,6 +184,7 @@ class Session:
             hit, value = self.cache.get(key)
             if hit:
                 return value, "cache"
+        started = time.perf_counter()
         try:
             value = node.func(*args)
         except BevgraphError as exc:
@@ -191,7 +192,7 @@ class Session:
         except Exception as exc:  # a physics function failed: name the node, hide the traceback
             raise NodeEvaluationError(f"{node.name}: {type(exc).__name__}: {exc}") from None
         if key is not None:
-            self.cache.put(key, value)
+            self.cache.put(key, value, seconds=time.perf_counter() - started)
         return value, "computed"
 
     # -- explain

@@ -29,6 +29,9 @@ from ..engine.model import Model
 # A full simulation result carries its traces (megabytes); the disk cache keeps only small
 # entries, or a 1800-design sweep would write tens of gigabytes. Large ones stay in memory.
 DISK_ENTRY_LIMIT = 256 * 1024  # bytes of array data
+# A result computed faster than this is not written either: writing and reading an entry costs
+# about 0.2 to 1 ms (a sweep's 0-100 run took 0.2 ms to compute and 0.6 ms to write).
+DISK_MIN_SECONDS = 2e-3
 MEMORY_ENTRIES = 8
 STATUS_COLUMNS = ("feasible", "failed_check", "skipped", "error")
 ROW_VERSION = "1"  # of the cached result rows
@@ -53,16 +56,18 @@ def _array_bytes(value: Any, depth: int = 0) -> int:
 
 
 class SweepCache(ResultCache):
-    """The result cache of sweeps: a small memory LRU; only small entries are written to disk."""
+    """The result cache of sweeps: a small memory LRU; only small entries that took a while to
+    compute (or whose cost is not known: the result rows) are written to disk."""
 
     def __init__(self, folder: Path | None, memory_entries: int = MEMORY_ENTRIES,
-                 disk_limit: int = DISK_ENTRY_LIMIT):
+                 disk_limit: int = DISK_ENTRY_LIMIT, min_seconds: float = DISK_MIN_SECONDS):
         super().__init__(folder, memory_entries)
         self.disk_limit = disk_limit
+        self.min_seconds = min_seconds
 
-    def put(self, key: str, value: Any) -> None:
-        if _array_bytes(value) <= self.disk_limit:
-            super().put(key, value)
+    def put(self, key: str, value: Any, seconds: float | None = None) -> None:
+        if (seconds is None or seconds >= self.min_seconds) and _array_bytes(value) <= self.disk_limit:
+            super().put(key, value, seconds)
         else:
             self._remember(key, value)
 

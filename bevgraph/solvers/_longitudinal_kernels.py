@@ -37,8 +37,9 @@ from numba import njit
 
 # ---- the motor tuple: (peak speeds, peak torques, map speeds, map torques, efficiency table,
 # scales), scales[SCALE_*] = (N-1) / span of the map's breakpoint grids (see _locate; the
-# peak-torque curve's look-up starts from the last index instead: see _locate_near)
-SCALE_MAP_SPEED, SCALE_MAP_TORQUE = range(2)
+# peak-torque curve's look-up starts from the last index instead: see _locate_near);
+# scales[MAP_EVEN] 1.0 where the map's look-up takes its grids as even (_locate_even)
+SCALE_MAP_SPEED, SCALE_MAP_TORQUE, MAP_EVEN = range(3)
 
 # ---- state vector s: the continuous states, the memories and the bookkeeping of the run
 # (the repeat watch: LAST_* the fed-back state of the previous step, SEEN_* the one Brent's
@@ -120,6 +121,20 @@ def _locate_near(bp, x, hint):
 def _locate(bp, x, scale):
     """_locate_near from the uniform-grid guess (see _first_guess)."""
     return _locate_near(bp, x, _first_guess(bp, x, scale))
+
+
+@njit(**_JIT)
+def _locate_even(bp, x, scale):
+    """_locate on an evenly spaced grid, placing x arithmetically: no walk, no division (the
+    fraction rounds differently from the spacing's quotient: corrected runs only)."""
+    n = bp.size
+    u = (x - bp[0]) * scale
+    if u <= 0.0:
+        return 0, 0.0
+    if not u < n - 1:  # (and NaN, as _locate_near)
+        return n - 2, 1.0
+    i = int(u)
+    return i, u - i
 
 
 @njit(**_JIT)
@@ -205,8 +220,12 @@ def _peak_torque_near(motor, omega, omega_max, hint):
 def efficiency(motor, torque, omega):
     """Bilinear lookup of the efficiency table[torque, speed], both inputs clipped to the grid (L §4.2)."""
     map_w, map_t, table, scales = motor[2], motor[3], motor[4], motor[5]
-    i, fi = _locate(map_t, torque, scales[SCALE_MAP_TORQUE])
-    j, fj = _locate(map_w, omega, scales[SCALE_MAP_SPEED])
+    if scales[MAP_EVEN] != 0.0:
+        i, fi = _locate_even(map_t, torque, scales[SCALE_MAP_TORQUE])
+        j, fj = _locate_even(map_w, omega, scales[SCALE_MAP_SPEED])
+    else:
+        i, fi = _locate(map_t, torque, scales[SCALE_MAP_TORQUE])
+        j, fj = _locate(map_w, omega, scales[SCALE_MAP_SPEED])
     lo = (table[i + 1, j] - table[i, j]) * fi + table[i, j]
     hi = (table[i + 1, j + 1] - table[i, j + 1]) * fi + table[i, j + 1]
     return (hi - lo) * fj + lo
@@ -349,12 +368,13 @@ def _regenerate(p, motor, omega, available, b1, b2, a):
 
 
 @njit(inline="always", **_JIT)
-def evaluate(p, motor, cyc_t, cyc_v, tau, v_state, i_state, a_del, loads, governed, hint, windup):
+def evaluate(p, motor, cyc_t, cyc_v, tau, reference, v_state, i_state, a_del, loads, governed, hint, windup):
     """One output + derivative evaluation (every ode3 stage; no mode latching, L §2).
 
-    tau: the time into the cycle's lap [s]. Returns v, a, dv/dt, dI/dt, P, omega, T, eta, the
-    pedal command u (1 with no driver: the accelerator is fully down for u >= 1), and the
-    peak-torque curve's interval index. a_del is the Unit Delay output (legacy) or the
+    tau: the time into the cycle's lap [s]; reference: the driver's reference speed there
+    [m/s] when the caller has it (NaN: looked up). Returns v, a, dv/dt, dI/dt, P, omega, T,
+    eta, the pedal command u (1 with no driver: the accelerator is fully down for u >= 1), the
+    peak-torque curve's interval index and the reference speed (NaN with no driver). a_del is the Unit Delay output (legacy) or the
     starting guess of the instant load transfer and the brake split's load transfer
     (corrected), loads = normal_loads(p, a_del) (the same for the three stages of a step). P:
     the motors' electrical power (legacy), the cells' power (corrected). governed: the
@@ -371,9 +391,11 @@ def evaluate(p, motor, cyc_t, cyc_v, tau, v_state, i_state, a_del, loads, govern
     if at_limit:
         v = p[V_CUT]
     if p[USE_DRIVER] == 0.0:
-        u, acc, brk, di = 1.0, 1.0, 0.0, 0.0
+        u, acc, brk, di, reference = 1.0, 1.0, 0.0, 0.0, math.nan
     else:
-        e = _reference(p, cyc_t, cyc_v, tau) - v
+        if math.isnan(reference):
+            reference = _reference(p, cyc_t, cyc_v, tau)
+        e = reference - v
         u = p[KP] * e + p[KI] * i_state
         acc = min(max(u, 0.0), 1.0)
         brk = max(min(u, 0.0), -1.0)  # the brake pedal is negative (L §4.1)
@@ -425,27 +447,28 @@ def evaluate(p, motor, cyc_t, cyc_v, tau, v_state, i_state, a_del, loads, govern
     dv = 0.0 if (pushed_below or (at_limit and a >= 0.0)) else a  # limited integrator
     if corrected and pushed_below:
         a = 0.0  # at rest
-    return v, a, dv, di, power, omega, torque, eta, u, hint
+    return v, a, dv, di, power, omega, torque, eta, u, hint, reference
 
 
 @njit(**_JIT)
-def _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, dt, a_del, governed, hint, windup):
+def _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, dt, a_del, governed, hint, windup, reference):
     """One Bogacki-Shampine step of size dt from (t; v0, i0) (L §2); x and E do not feed back.
     lap_start: the start of t's lap (_lap_start), from which the stages' times into the lap
-    are one subtraction each.
+    are one subtraction each. reference: the driver's reference speed at t, NaN to look it up
+    (the corrected runs carry it over from the step before, which needs it at its end).
 
     Returns the new v and I, the increments of x and E (x1 = x0 + dx, as the ode3 update adds
     them), the outputs v, a, omega, T, eta, P at the start of the step (stage 0, the major-step
     outputs), whether the accelerator was fully down at all three stages, the largest stage
     speed, the peak-torque index for the next step (hint, windup: see evaluate), the stage-0
-    pedal command, whether a stage's saturation differs from stage 0's, and dv/dt at stage 0.
-    The states live
+    pedal command, whether a stage's saturation differs from stage 0's, dv/dt and the reference
+    speed at stage 0. The states live
     in registers. The plant is inlined at its one call site, in the stage loop: three call
     sites cost 2 s more of compiling for 4 % less run time.
     """
     dv0 = di0 = pw0 = dv1 = di1 = pw1 = dv2 = di2 = pw2 = 0.0
     v = a = omega = torque = eta = vs1 = vs2 = 0.0
-    flat_out, switched, u0 = True, False, 0.0
+    flat_out, switched, u0, r0 = True, False, 0.0, math.nan
     ts, vs, i_s = t, v0, i0
     loads = normal_loads(p, a_del)
     for stage in range(3):
@@ -455,14 +478,14 @@ def _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, dt, a_del, governed, hin
         elif stage == 2:
             hb = dt * _B21
             ts, vs, i_s = t + hb, v0 + dv1 * hb, i0 + di1 * hb
-        v_out, a_out, dv, di, pw, om, tq, et, u, hint = evaluate(p, motor, cyc_t, cyc_v,
-                                                                 _into_lap(p, cyc_t, ts, lap_start), vs, i_s,
-                                                                 a_del, loads, governed, hint, windup)
+        v_out, a_out, dv, di, pw, om, tq, et, u, hint, r = evaluate(
+            p, motor, cyc_t, cyc_v, _into_lap(p, cyc_t, ts, lap_start), reference if stage == 0 else math.nan, vs,
+            i_s, a_del, loads, governed, hint, windup)
         flat_out = flat_out and u >= 1.0
         switched = switched or (windup == AUTO_WINDUP and stage > 0 and p[CORRECTED] != 0.0
                                 and _saturation(u) != _saturation(u0))
         if stage == 0:
-            v, a, omega, torque, eta, dv0, di0, pw0, u0 = v_out, a_out, om, tq, et, dv, di, pw, u
+            v, a, omega, torque, eta, dv0, di0, pw0, u0, r0 = v_out, a_out, om, tq, et, dv, di, pw, u, r
         elif stage == 1:
             vs1, dv1, di1, pw1 = v_out, dv, di, pw
         else:
@@ -470,7 +493,7 @@ def _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, dt, a_del, governed, hin
     hb0, hb1, hb2 = dt * _B30, dt * _B31, dt * _B32
     return (v0 + (dv0 * hb0 + dv1 * hb1 + dv2 * hb2), i0 + (di0 * hb0 + di1 * hb1 + di2 * hb2),
             v * hb0 + vs1 * hb1 + vs2 * hb2, pw0 * hb0 + pw1 * hb1 + pw2 * hb2,
-            v, a, omega, torque, eta, pw0, flat_out, max(v, vs1, vs2), hint, u0, switched, dv0)
+            v, a, omega, torque, eta, pw0, flat_out, max(v, vs1, vs2), hint, u0, switched, dv0, r0)
 
 
 @njit(**_JIT)
@@ -507,7 +530,7 @@ def _split_step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, 
         length = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
     for _ in range(_EVENT_ITERATIONS + 2):  # a bracketing step, the iterations, the rest
         v_n, i_n, dx, de = _step(p, motor, cyc_t, cyc_v, t_s, lap_start, v_s, i_s, length, a_del, held_s, hint,
-                                 mode_s)[:4]
+                                 mode_s, math.nan)[:4]
         if rest:
             return v_n, i_n, x_evt + dx, e_evt + de
         g = v_n - v_cut if arrival else _pedal_command(p, cyc_t, cyc_v, t + length, lap_start, v_n, i_n) - limit
@@ -732,6 +755,9 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     watch_near = corrected and p[BATTERY_STOP] != 0.0
     hint = np.int64(0)
     lap_start = next_lap = -math.inf  # set at the first step
+    # (locate_windup: the reference speed at the next major step, which the windup switch's test
+    # needs at this step's end, and the next step's stage 0 and tracking error reuse: one look-up)
+    reference = math.nan
     for j in range(n_steps):
         k = k_first + j
         t = k * h
@@ -751,14 +777,18 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         if t >= next_lap:
             lap_start = _lap_start(p, cyc_t, t)
             next_lap = lap_start + cyc_t[cyc_t.size - 1]
-        v1, i1, dx, de, v, a, omega, torque, eta, power, flat_out, v_stages, hint, u0, switched, dv = _step(
-            p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, h, a_del, not below_limit, hint, np.int64(AUTO_WINDUP))
+        v1, i1, dx, de, v, a, omega, torque, eta, power, flat_out, v_stages, hint, u0, switched, dv, v_ref = _step(
+            p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, h, a_del, not below_limit, hint, np.int64(AUTO_WINDUP),
+            reference)
         x1, e1 = x0 + dx, e0 + de
+        if locate_windup:
+            reference = _reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, (k + 1) * h, lap_start))
         # a switch inside the step: the arrival at v_cut, else the integrator's stop or restart (an
         # arrival's step leaves a windup switch in it to the free sub-steps)
         arrival, side0, side1 = below_limit and v1 >= p[V_CUT], 0, 0
         if locate_windup and not arrival:
-            side0, side1 = _saturation(u0), _saturation(_pedal_command(p, cyc_t, cyc_v, t + h, lap_start, v1, i1))
+            v_end = min(max(v1, 0.0), p[V_CUT])  # (read as the plant reads it, as _pedal_command does)
+            side0, side1 = _saturation(u0), _saturation(p[KP] * (reference - v_end) + p[KI] * i1)
         if arrival or side0 != side1 or (locate_windup and switched):
             located = _split_step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, not below_limit,
                                   hint, arrival, side0, side1, v1)
@@ -773,7 +803,8 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         # the car is off its cycle
         s[V_MAX] = max(s[V_MAX], v)
         if p[USE_CYCLE] != 0.0:
-            v_cycle = cycle_speed(p, cyc_t, cyc_v, t, lap_start)
+            # (corrected: the driver's reference at t, the same function; legacy: np.interp's rounding)
+            v_cycle = v_ref if corrected else cycle_speed(p, cyc_t, cyc_v, t, lap_start)
             s[SPEED_ERROR] = max(s[SPEED_ERROR], abs(v - v_cycle))
             if corrected:
                 s[SPEED_ERROR] = max(s[SPEED_ERROR], _error_between(s[V_PREV] - s[CYCLE_PREV], v - v_cycle,

@@ -420,11 +420,20 @@ def _grid_scale(breakpoints: np.ndarray) -> float:
     return (breakpoints.size - 1) / (breakpoints[-1] - breakpoints[0])
 
 
-def _motor_arrays(motor: MotorMap):
-    """The kernels' motor tuple (see _longitudinal_kernels)."""
-    scales = np.empty(2)
+def _even(breakpoints: np.ndarray) -> bool:
+    """Whether a grid's points are evenly spaced, to 1e-9 of its span."""
+    even = np.linspace(breakpoints[0], breakpoints[-1], breakpoints.size)
+    return bool(np.max(np.abs(breakpoints - even)) <= 1e-9 * (breakpoints[-1] - breakpoints[0]))
+
+
+def _motor_arrays(motor: MotorMap, corrected: bool = False):
+    """The kernels' motor tuple (see _longitudinal_kernels). corrected: the efficiency map's
+    look-up places a point on its grids arithmetically where they are even (legacy keeps the
+    study's interpolation, bit for bit)."""
+    scales = np.empty(3)
     scales[_k.SCALE_MAP_SPEED] = _grid_scale(motor.map_speed)
     scales[_k.SCALE_MAP_TORQUE] = _grid_scale(motor.map_torque)
+    scales[_k.MAP_EVEN] = float(corrected and _even(motor.map_speed) and _even(motor.map_torque))
     return (motor.peak_speed, motor.peak_torque, motor.map_speed, motor.map_torque, motor.efficiency,
             *_readonly(scales))
 
@@ -565,7 +574,7 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     """
     if max_steps < 1:
         raise SimulationError(f"max_steps must be >= 1, got {max_steps!r}")
-    motor_arrays = _motor_arrays(motor)
+    motor_arrays = _motor_arrays(motor, corrected=bool(p[_k.CORRECTED]))
     cyc_t, cyc_v = (cycle.time, cycle.speed) if cycle is not None else _NO_CYCLE
     p[_k.CYCLE_SCALE] = _grid_scale(cyc_t)
     period = float(cyc_t[-1])
@@ -874,7 +883,7 @@ def _full_throttle_acceleration(p, motor_arrays, v: float) -> float:
     """The plant's acceleration [m/s^2] at speed v [m/s] with no driver (full throttle), at a
     guessed acceleration of 0: stage 0 of a step of length 0. (_step has the plant inlined and
     is compiled with the runs; calling the plant itself would compile it once more, 2 s.)"""
-    return _k._step(p, motor_arrays, *_NO_CYCLE, 0.0, 0.0, v, 0.0, 0.0, 0.0, False, 0, _k.AUTO_WINDUP)[5]
+    return _k._step(p, motor_arrays, *_NO_CYCLE, 0.0, 0.0, v, 0.0, 0.0, 0.0, False, 0, _k.AUTO_WINDUP, math.nan)[5]
 
 
 def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
@@ -987,7 +996,7 @@ def continuous_torque_check(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle
         p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True,
                     battery_stop=False)
         tr = _simulate(p, motor, cycle, _stop_step(cycle.period, time_step), MAX_STEPS).trace
-    lap = tr.time <= cycle.period * (1 + 1e-12)
+    lap = slice(0, int(np.searchsorted(tr.time, cycle.period * (1 + 1e-12), side="right")))  # (times increase)
     time, torque, speed = tr.time[lap], tr.motor_torque[lap], tr.motor_speed[lap]
     rms_torque = math.sqrt(np.trapezoid(torque**2, time) / cycle.period)
     rms_speed = math.sqrt(np.trapezoid(speed**2, time) / cycle.period)

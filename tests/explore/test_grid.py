@@ -114,3 +114,12 @@ def test_sweep_cache_keeps_large_results_off_disk(tmp_path):
     cache.put("d" * 64, 2.0)  # the memory LRU holds 2 entries: "a" is gone for good
     assert cache.get("a" * 64) == (False, None)
     assert evaluation.SweepCache(tmp_path).get("b" * 64)[0]  # another process finds the small one
+
+
+def test_sweep_cache_keeps_quick_results_off_disk(tmp_path):
+    cache = evaluation.SweepCache(tmp_path, min_seconds=2e-3)
+    cache.put("a" * 64, np.zeros(10), seconds=1e-4)  # quicker to compute than to write and read
+    cache.put("b" * 64, np.zeros(10), seconds=0.05)
+    cache.put("c" * 64, {"row": 1.0})  # cost unknown (a result row): written
+    assert sorted(p.parent.name for p in tmp_path.glob("*/*.npz")) == ["bb", "cc"]
+    assert cache.get("a" * 64)[0]  # still in memory
