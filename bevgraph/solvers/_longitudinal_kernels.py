@@ -30,10 +30,12 @@ from numba import njit
  V_CUT, KP, KI, V_REF, V_MARK, V_STOP, E_USEFUL, USE_DRIVER, USE_CYCLE, CORRECTED, BATTERY_STOP,
  F0, F1, BRAKE_TOTAL, BRAKE_DRIVEN_SHARE, REGEN_FRACTION, REGEN_GAIN, MOTORS_PER_AXLE, AUX_POWER,
  BATTERY_EFFICIENCY, STOP_ON_REPEAT, CYCLE_SCALE, MERGE_TOL, WATCH_WINDUP, CYCLE_DISTANCE,
- FZ1_STATIC, FZ2_STATIC, LOAD_TRANSFER, CYCLE_PERIOD_INV, N_PARAMS) = range(49)
+ FZ1_STATIC, FZ2_STATIC, LOAD_TRANSFER, CYCLE_PERIOD_INV, CYCLE_UNIT_STEPS, N_PARAMS) = range(50)
 # (FZ*_STATIC: normal_loads(p, 0.0); LOAD_TRANSFER: M_H / WHEELBASE [kg], the load moved per unit
 # acceleration: the corrected plant's constants, set with the rest of p; CYCLE_PERIOD_INV:
-# 1 / the cycle's period where that is a whole number of seconds, else 0: see _cycle_time)
+# 1 / the cycle's period where that is a whole number of seconds, else 0: see _cycle_time;
+# CYCLE_UNIT_STEPS: 1.0 where the cycle's times are 1 s apart, exactly: then the driver's
+# reference is cycle_speed's value to the bit, see run_segment)
 
 # ---- the motor tuple: (peak speeds, peak torques, map speeds, map torques, efficiency table,
 # scales), scales[SCALE_*] = (N-1) / span of the map's breakpoint grids (see _locate; the
@@ -803,8 +805,10 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         # the car is off its cycle
         s[V_MAX] = max(s[V_MAX], v)
         if p[USE_CYCLE] != 0.0:
-            # (corrected: the driver's reference at t, the same function; legacy: np.interp's rounding)
-            v_cycle = v_ref if corrected else cycle_speed(p, cyc_t, cyc_v, t, lap_start)
+            # the driver's reference at t: the same function, and with no division (1 s apart) the
+            # same arithmetic as np.interp's (legacy's tracking error keeps that rounding)
+            unit = corrected or p[CYCLE_UNIT_STEPS] != 0.0
+            v_cycle = v_ref if unit else cycle_speed(p, cyc_t, cyc_v, t, lap_start)
             s[SPEED_ERROR] = max(s[SPEED_ERROR], abs(v - v_cycle))
             if corrected:
                 s[SPEED_ERROR] = max(s[SPEED_ERROR], _error_between(s[V_PREV] - s[CYCLE_PREV], v - v_cycle,

@@ -577,6 +577,7 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     motor_arrays = _motor_arrays(motor, corrected=bool(p[_k.CORRECTED]))
     cyc_t, cyc_v = (cycle.time, cycle.speed) if cycle is not None else _NO_CYCLE
     p[_k.CYCLE_SCALE] = _grid_scale(cyc_t)
+    p[_k.CYCLE_UNIT_STEPS] = float(bool(np.all(np.diff(cyc_t) == 1.0)))
     period = float(cyc_t[-1])
     p[_k.CYCLE_PERIOD_INV] = 1.0 / period if period == math.floor(period) else 0.0
     s = _initial_state()
