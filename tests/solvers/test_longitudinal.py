@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from bevgraph.solvers.tables import DriveCycle
 from bevgraph.vehicle.tables import builtin_cycle, builtin_motor
 from bevgraph.solvers import longitudinal as lon
 from bevgraph.solvers.longitudinal import (
@@ -467,3 +468,58 @@ def test_error_between_major_steps_is_the_hermite_maximum():
     assert between(0.0, 1 / 3, 1.0, -1.0, 0.0) == pytest.approx(u - 2 * u**3 / 3, rel=1e-14)
     assert between(0.0, 1.0, 0.5, 2.0, 0.0) == 0.0
     assert between(math.nan, 1.0, 1.0, -1.0, 0.0) == 0.0  # no step before
+
+
+@pytest.mark.parametrize("spacing", [1.0, 0.4])
+def test_legacy_tracking_error_is_np_interp_exactly(motors, us06, spacing):
+    """Legacy's tracking error is the largest |v - np.interp(fmod(t, period), time, speed)| over
+    the major steps, to the last bit: read off the driver's stage-0 reference where the cycle's
+    times are 1 s apart (the same arithmetic), looked up again where they are not (0.4 s: the
+    driver's look-up rounds differently there)."""
+    time = np.linspace(us06.time[0], us06.period, round((us06.period - us06.time[0]) / spacing) + 1)
+    cycle = us06 if spacing == 1.0 else DriveCycle("us06 at 0.4 s", time, np.interp(time, us06.time, us06.speed))
+    run = legacy_range_run(design(), motors["B"], cycle, 0.05, periodic=False, full_trace=True, stop_time=1300.0)
+    tr = run.trace
+    expected = np.max(np.abs(tr.speed - np.interp(np.fmod(tr.time, cycle.period), cycle.time, cycle.speed)))
+    assert tr.time[-1] > 2 * cycle.period and run.speed_error == expected
+
+
+def test_even_grids_are_placed_arithmetically(motors):
+    """The corrected runs' efficiency look-up on the maps' evenly spaced grids (_locate_even)
+    lands where the walk does (index + fraction to rounding) inside, at the grid points, clipped
+    outside and for NaN, and the efficiency agrees to 1e-12; a map whose grid is not even keeps
+    the walk; legacy always does."""
+    motor = motors["A"]
+    bp = motor.map_speed
+    scale = lon._grid_scale(bp)
+    rng = np.random.default_rng(7)
+    for x in [*rng.uniform(bp[0] - 20, bp[-1] + 20, 2000), *bp, math.nan]:
+        i, f = lon._k._locate(bp, x, scale)
+        j, g = lon._k._locate_even(bp, x, scale)
+        assert j + g == pytest.approx(i + f, abs=1e-12) or (math.isnan(x) and (i, f) == (j, g))
+    even, walk = lon._motor_arrays(motor, corrected=True), lon._motor_arrays(motor)
+    assert (even[5][lon._k.MAP_EVEN], walk[5][lon._k.MAP_EVEN]) == (1.0, 0.0)
+    for torque, omega in rng.uniform((-10, -10), (motor.max_torque + 10, bp[-1] + 10), (2000, 2)):
+        assert lon._k.efficiency(even, torque, omega) == pytest.approx(lon._k.efficiency(walk, torque, omega),
+                                                                       rel=1e-12, abs=1e-14)
+    uneven = dataclasses.replace(motor, map_speed=bp + np.where(np.arange(bp.size) == 3, 1e-3, 0.0))
+    assert lon._motor_arrays(uneven, corrected=True)[5][lon._k.MAP_EVEN] == 0.0
+
+
+def test_driver_reference_is_np_interp_where_times_are_1s_apart(us06):
+    """Why the tracking error may read the driver's reference: with the cycle's times 1 s apart
+    it is np.interp's value to the bit (no division), at any time into the lap; with other
+    spacings it rounds differently, so there the error looks the speed up again (cycle_speed,
+    np.interp's slope form, still exact)."""
+    rng = np.random.default_rng(3)
+    for spacing, name in ((1.0, "us06"), (0.4, "us06 at 0.4 s")):
+        time = np.linspace(us06.time[0], us06.period, round((us06.period - us06.time[0]) / spacing) + 1)
+        cycle = us06 if spacing == 1.0 else DriveCycle(name, time, np.interp(time, us06.time, us06.speed))
+        p = np.zeros(lon._k.N_PARAMS)
+        p[lon._k.USE_CYCLE], p[lon._k.CYCLE_SCALE] = 1.0, lon._grid_scale(cycle.time)
+        taus = np.concatenate([rng.uniform(0.0, cycle.period, 5000), cycle.time[:-1]])
+        exact = np.interp(taus, cycle.time, cycle.speed)
+        driver = np.array([lon._k._reference(p, cycle.time, cycle.speed, tau) for tau in taus])
+        again = np.array([lon._k.cycle_speed(p, cycle.time, cycle.speed, tau, 0.0) for tau in taus])
+        assert np.array_equal(again, exact)
+        assert np.array_equal(driver, exact) == (spacing == 1.0)
