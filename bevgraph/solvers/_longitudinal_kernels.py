@@ -185,8 +185,10 @@ def _into_lap(p, cyc_t, t, lap_start):
 def cycle_speed(p, cyc_t, cyc_v, t, lap_start):
     """The cycle's speed at time t [s] of a repeated run, as ``np.interp(np.fmod(t, period),
     time, speed)`` computes it, to the last bit (its slope form; first and last values held):
-    what the tracking error compares the car with, here and for a replayed lap. (The driver's
-    _reference interpolates in the lookup block's form, which rounds differently.)"""
+    what the tracking error compares the car with at a replayed lap's steps, and at simulated
+    steps where the cycle's times are not 1 s apart. (The driver's _reference interpolates in
+    the lookup block's form: with 1 s between the times that is the same arithmetic, and the
+    simulated steps read it; with other spacings it rounds differently.)"""
     tau = _into_lap(p, cyc_t, t, lap_start)
     n = cyc_t.size
     if tau <= cyc_t[0]:
@@ -757,8 +759,8 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     watch_near = corrected and p[BATTERY_STOP] != 0.0
     hint = np.int64(0)
     lap_start = next_lap = -math.inf  # set at the first step
-    # (locate_windup: the reference speed at the next major step, which the windup switch's test
-    # needs at this step's end, and the next step's stage 0 and tracking error reuse: one look-up)
+    # (locate_windup: the reference speed at the step's end, which the windup switch's test
+    # needs, and the next step's stage 0 and tracking error reuse: one look-up)
     reference = math.nan
     for j in range(n_steps):
         k = k_first + j
@@ -784,7 +786,9 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
             reference)
         x1, e1 = x0 + dx, e0 + de
         if locate_windup:
-            reference = _reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, (k + 1) * h, lap_start))
+            # (at t + h, the step's end as _split_step reads it too; the next major step's time
+            # (k + 1) h can be an ulp off that)
+            reference = _reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, t + h, lap_start))
         # a switch inside the step: the arrival at v_cut, else the integrator's stop or restart (an
         # arrival's step leaves a windup switch in it to the free sub-steps)
         arrival, side0, side1 = below_limit and v1 >= p[V_CUT], 0, 0

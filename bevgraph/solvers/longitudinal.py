@@ -420,12 +420,6 @@ def _grid_scale(breakpoints: np.ndarray) -> float:
     return (breakpoints.size - 1) / (breakpoints[-1] - breakpoints[0])
 
 
-def _even(breakpoints: np.ndarray) -> bool:
-    """Whether a grid's points are evenly spaced, to 1e-9 of its span."""
-    even = np.linspace(breakpoints[0], breakpoints[-1], breakpoints.size)
-    return bool(np.max(np.abs(breakpoints - even)) <= 1e-9 * (breakpoints[-1] - breakpoints[0]))
-
-
 def _motor_arrays(motor: MotorMap, corrected: bool = False):
     """The kernels' motor tuple (see _longitudinal_kernels). corrected: the efficiency map's
     look-up places a point on its grids arithmetically where they are even (legacy keeps the
@@ -433,7 +427,7 @@ def _motor_arrays(motor: MotorMap, corrected: bool = False):
     scales = np.empty(3)
     scales[_k.SCALE_MAP_SPEED] = _grid_scale(motor.map_speed)
     scales[_k.SCALE_MAP_TORQUE] = _grid_scale(motor.map_torque)
-    scales[_k.MAP_EVEN] = float(corrected and _even(motor.map_speed) and _even(motor.map_torque))
+    scales[_k.MAP_EVEN] = float(corrected and motor.even_map)
     return (motor.peak_speed, motor.peak_torque, motor.map_speed, motor.map_torque, motor.efficiency,
             *_readonly(scales))
 
@@ -577,7 +571,7 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     motor_arrays = _motor_arrays(motor, corrected=bool(p[_k.CORRECTED]))
     cyc_t, cyc_v = (cycle.time, cycle.speed) if cycle is not None else _NO_CYCLE
     p[_k.CYCLE_SCALE] = _grid_scale(cyc_t)
-    p[_k.CYCLE_UNIT_STEPS] = float(bool(np.all(np.diff(cyc_t) == 1.0)))
+    p[_k.CYCLE_UNIT_STEPS] = float(cycle is not None and cycle.unit_steps)
     period = float(cyc_t[-1])
     p[_k.CYCLE_PERIOD_INV] = 1.0 / period if period == math.floor(period) else 0.0
     s = _initial_state()

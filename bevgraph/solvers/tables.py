@@ -5,6 +5,7 @@ Pure numeric (SI units, numpy arrays); reading them from files is the model's bu
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 from dataclasses import dataclass, field
 
@@ -18,6 +19,13 @@ class TableError(ValueError):
 def _where(index) -> str:
     """``row 3`` or ``row 3, column 5`` (1-based) of a table index."""
     return "row " + ", column ".join(str(int(i) + 1) for i in index)
+
+
+def evenly_spaced(points: np.ndarray) -> bool:
+    """Whether a grid's points lie on the even grid between its ends, each within 1e-12 of the
+    span (a few rounding errors)."""
+    even = np.linspace(points[0], points[-1], points.size)
+    return bool(np.max(np.abs(points - even)) <= 1e-12 * (points[-1] - points[0]))
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,6 +88,11 @@ class MotorMap:
         if not self.peak_torque.max() > 0:
             raise TableError(f"motor {self.name}: [peak_torque] is zero everywhere")
 
+    @functools.cached_property
+    def even_map(self) -> bool:
+        """Whether the efficiency map's speed and torque grids are both evenly spaced."""
+        return evenly_spaced(self.map_speed) and evenly_spaced(self.map_torque)
+
     @property
     def max_speed(self) -> float:
         """Cut-off speed [rad/s]: no torque above it."""
@@ -120,6 +133,11 @@ class DriveCycle:
             raise TableError(f"cycle {self.name}: time must increase strictly")
         if not (np.all(np.isfinite(self.speed)) and np.all(self.speed >= 0)):
             raise TableError(f"cycle {self.name}: speeds must be finite and >= 0")
+
+    @functools.cached_property
+    def unit_steps(self) -> bool:
+        """Whether the time stamps are exactly 1 s apart."""
+        return bool(np.all(np.diff(self.time) == 1.0))
 
     @property
     def period(self) -> float:
