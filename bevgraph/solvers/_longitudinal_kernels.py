@@ -378,9 +378,9 @@ def evaluate(p, motor, cyc_t, cyc_v, tau, reference, v_state, i_state, a_del, lo
     tau: the time into the cycle's lap [s]; reference: the driver's reference speed there
     [m/s] when the caller has it (NaN: looked up). Returns v, a, dv/dt, dI/dt, P, omega, T,
     eta, the pedal command u (1 with no driver: the accelerator is fully down for u >= 1), the
-    peak-torque curve's interval index and the reference speed (NaN with no driver). a_del is the Unit Delay output (legacy) or the
-    starting guess of the instant load transfer and the brake split's load transfer
-    (corrected), loads = normal_loads(p, a_del) (the same for the three stages of a step). P:
+    peak-torque curve's interval index and the reference speed (NaN with no driver). a_del is
+    the Unit Delay output (legacy) or the starting guess of the instant load transfer and the
+    brake split's load transfer (corrected), loads = normal_loads(p, a_del) (the same for the three stages of a step). P:
     the motors' electrical power (legacy), the cells' power (corrected). governed: the
     corrected cut-off limit may act (False while locating the arrival at v_cut). hint: the
     curve's index at the last evaluation, where its look-up starts (the look-up is on the path
