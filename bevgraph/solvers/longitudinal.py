@@ -991,7 +991,8 @@ def continuous_torque_check(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle
         p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True,
                     battery_stop=False)
         tr = _simulate(p, motor, cycle, _stop_step(cycle.period, time_step), MAX_STEPS).trace
-    lap = slice(0, int(np.searchsorted(tr.time, cycle.period * (1 + 1e-12), side="right")))  # (times increase)
+    # the first lap's steps (the times increase)
+    lap = slice(0, int(np.searchsorted(tr.time, cycle.period * (1 + 1e-12), side="right")))
     time, torque, speed = tr.time[lap], tr.motor_torque[lap], tr.motor_speed[lap]
     rms_torque = math.sqrt(np.trapezoid(torque**2, time) / cycle.period)
     rms_speed = math.sqrt(np.trapezoid(speed**2, time) / cycle.period)
