@@ -253,10 +253,11 @@ def _saturation(u):
 
 
 @njit(**_JIT)
-def _pedal_command(p, cyc_t, cyc_v, t, lap_start, v_state, i_state):
-    """The corrected driver's u at (t; v, I), the speed read as the plant reads it (0 .. v_cut)."""
+def _pedal_command(p, reference, v_state, i_state):
+    """The corrected driver's u at the reference speed [m/s] and (v, I), the speed read as the
+    plant reads it (0 .. v_cut)."""
     v = min(max(v_state, 0.0), p[V_CUT])
-    return p[KP] * (_reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, t, lap_start)) - v) + p[KI] * i_state
+    return p[KP] * (reference - v) + p[KI] * i_state
 
 
 @njit(**_JIT)
@@ -525,7 +526,8 @@ def _split_step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, 
         limit = 1.0 if (side0 == 1 or side1 == 1) else -1.0
         mode0 = np.int64(1 if side0 != 0 else 0)
         mode1 = np.int64(AUTO_WINDUP if side0 * side1 == -1 else (1 if side1 != 0 else 0))  # both: the first
-        g_lo, g_hi = _pedal_command(p, cyc_t, cyc_v, t, lap_start, v0, i0) - limit, math.nan
+        reference = _reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, t, lap_start))
+        g_lo, g_hi = _pedal_command(p, reference, v0, i0) - limit, math.nan
     lo, hi, tau, side, iterations = 0.0, h, h, 0, 0
     bracketed, rest = arrival, False
     v_evt, i_evt, x_evt, e_evt = v0, i0, x0, e0
@@ -537,7 +539,11 @@ def _split_step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, 
                                  mode_s, math.nan)[:4]
         if rest:
             return v_n, i_n, x_evt + dx, e_evt + de
-        g = v_n - v_cut if arrival else _pedal_command(p, cyc_t, cyc_v, t + length, lap_start, v_n, i_n) - limit
+        if arrival:
+            g = v_n - v_cut
+        else:
+            g = _pedal_command(p, _reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, t + length, lap_start)), v_n,
+                               i_n) - limit
         if not bracketed:
             if not g_lo * g < 0.0:
                 return None
@@ -756,6 +762,9 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     windup = p[WATCH_WINDUP] != 0.0
     merge, merge_tol = p[MERGE_TOL] > 0.0, p[MERGE_TOL]
     locate_windup = corrected and p[USE_DRIVER] != 0.0
+    # the tracking error reads the driver's stage-0 reference (the same function), and where the
+    # cycle's times are 1 s apart that is np.interp's arithmetic (legacy's error keeps its rounding)
+    error_from_driver = corrected or p[CYCLE_UNIT_STEPS] != 0.0
     watch_near = corrected and p[BATTERY_STOP] != 0.0
     hint = np.int64(0)
     lap_start = next_lap = -math.inf  # set at the first step
@@ -793,8 +802,7 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         # arrival's step leaves a windup switch in it to the free sub-steps)
         arrival, side0, side1 = below_limit and v1 >= p[V_CUT], 0, 0
         if locate_windup and not arrival:
-            v_end = min(max(v1, 0.0), p[V_CUT])  # (read as the plant reads it, as _pedal_command does)
-            side0, side1 = _saturation(u0), _saturation(p[KP] * (reference - v_end) + p[KI] * i1)
+            side0, side1 = _saturation(u0), _saturation(_pedal_command(p, reference, v1, i1))
         if arrival or side0 != side1 or (locate_windup and switched):
             located = _split_step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, not below_limit,
                                   hint, arrival, side0, side1, v1)
@@ -809,10 +817,7 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         # the car is off its cycle
         s[V_MAX] = max(s[V_MAX], v)
         if p[USE_CYCLE] != 0.0:
-            # the driver's reference at t: the same function, and with no division (1 s apart) the
-            # same arithmetic as np.interp's (legacy's tracking error keeps that rounding)
-            unit = corrected or p[CYCLE_UNIT_STEPS] != 0.0
-            v_cycle = v_ref if unit else cycle_speed(p, cyc_t, cyc_v, t, lap_start)
+            v_cycle = v_ref if error_from_driver else cycle_speed(p, cyc_t, cyc_v, t, lap_start)
             s[SPEED_ERROR] = max(s[SPEED_ERROR], abs(v - v_cycle))
             if corrected:
                 s[SPEED_ERROR] = max(s[SPEED_ERROR], _error_between(s[V_PREV] - s[CYCLE_PREV], v - v_cycle,
