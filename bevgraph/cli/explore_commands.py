@@ -83,11 +83,9 @@ def register(group: click.Group) -> None:
             click.echo(f"bevgraph: interrupted: {done} of {plural(grid_size(axes), 'design')} are in {written}; "
                        f"the same command with --resume finishes it", err=True)
             raise SystemExit(130) from None
-        from ..explore.recorder import read_results
+        from ..explore.recorder import count_outcomes
 
-        table = read_results(result.path)
-        feasible = int((table["feasible"] == True).sum())  # noqa: E712 (pandas element-wise)
-        errors = int((table["error"] != "").sum())
+        feasible, errors = count_outcomes(result.path)
         click.echo(f"sweep: {plural(result.total, 'design')} in {result.path} ({result.computed} evaluated now in "
                    f"{result.seconds:.1f} s); {feasible} feasible"
                    + (f"; {plural(errors, 'design')} failed with an error (see the error column)" if errors else ""))

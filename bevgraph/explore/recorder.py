@@ -216,6 +216,22 @@ def open_recorder(path: str | Path, columns: list[str], meta: dict[str, Any], *,
     return CsvRecorder(path, columns, meta, resume=resume, overwrite=overwrite)
 
 
+def count_outcomes(path: str | Path) -> tuple[int, int]:
+    """(feasible designs, designs that failed with an error) of a results table. A CSV is read
+    with the csv module: importing pandas took longer (0.5 s) than reading a sweep's table."""
+    path = Path(path)
+    if path.suffix.lower() != ".csv":
+        table = read_results(path)
+        return int((table["feasible"] == True).sum()), int((table["error"] != "").sum())  # noqa: E712
+    try:
+        with open(path, newline="") as fh:
+            rows = list(csv.DictReader(fh))
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise InputError(f"cannot read {path} as a results table: {exc}") from None
+    return (sum(row.get("feasible") == "True" for row in rows),
+            sum(bool(row.get("error")) for row in rows))
+
+
 def read_results(path: str | Path):
     """A results CSV as a pandas DataFrame (check columns as booleans, blanks as NaN)."""
     import pandas as pd

@@ -220,7 +220,9 @@ def _peak_torque_near(motor, omega, omega_max, hint):
     return (peak_t[i + 1] - peak_t[i]) * f + peak_t[i], i
 
 
-@njit(**_JIT)
+# (inlined: its call, with the motor tuple flattened into some forty arguments, cost 6 % of a
+# corrected step; compiling takes about 0.4 s more)
+@njit(inline="always", **_JIT)
 def efficiency(motor, torque, omega):
     """Bilinear lookup of the efficiency table[torque, speed], both inputs clipped to the grid (L §4.2)."""
     map_w, map_t, table, scales = motor[2], motor[3], motor[4], motor[5]

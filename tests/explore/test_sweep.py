@@ -16,7 +16,7 @@ import bevgraph
 from conftest import run_cli as run
 from bevgraph.engine.errors import InputError
 from bevgraph.explore import executors
-from bevgraph.explore.recorder import read_meta, read_results
+from bevgraph.explore.recorder import count_outcomes, read_meta, read_results
 
 SWEEP = "models/aue881_sweep.toml"
 # 3 configurations x 2 motors x 2 batteries x 3 drive ratios = 36 legacy designs
@@ -171,6 +171,10 @@ def test_errors_are_kept_and_infeasible_designs_skip_their_simulations(tmp_path,
     assert rwd["mass"] > 1000 and math.isnan(rwd["profit"]) and math.isnan(rwd["range"])
     good = t.loc[("FWD2", 1.0)]
     assert good["feasible"] and good["error"] == "" and good["profit"] > 5e8 and not good["skipped"]  # computed in full
+    # the summary line counts the table's rows (read with the csv module, not pandas)
+    feasible, errors = int(t["feasible"].sum()), int((t["error"] != "").sum())
+    assert (feasible, errors) == (1, 2) and count_outcomes(out) == (feasible, errors)
+    assert f"; {feasible} feasible; {errors} designs failed with an error" in stdout
     code, _, err = cli("sweep", "--model", SWEEP, *GRID, "--skip-infeasible", "--out", tmp_path / "l.csv")
     assert code == 2 and "legacy" in err and err.count("\n") == 1
 
