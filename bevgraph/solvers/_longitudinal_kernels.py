@@ -60,6 +60,9 @@ SCALE_MAP_SPEED, SCALE_MAP_TORQUE, MAP_EVEN = range(3)
 (LOG_T, LOG_V, LOG_A, LOG_OMEGA, LOG_TORQUE, LOG_ETA, LOG_POWER, LOG_E, LOG_X, LOG_I, LOG_DX, LOG_DE,
  N_LOG) = range(13)
 
+# ---- what the switch locator does next (_switch_next)
+LOCATE_ON, LOCATED, LOCATE_NONE = range(3)
+
 # ---- return codes of run_segment
 SEGMENT_END, BATTERY_EMPTY, STOP_TIME, SPEED_REACHED, NON_FINITE, REPEATS, MERGES, FLAT_OUT = range(8)
 
@@ -457,7 +460,7 @@ def evaluate(p, motor, cyc_t, cyc_v, tau, reference, v_state, i_state, a_del, lo
     return v, a, dv, di, power, omega, torque, eta, u, hint, reference
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)
 def _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, dt, a_del, governed, hint, windup, reference):
     """One Bogacki-Shampine step of size dt from (t; v0, i0) (L §2); x and E do not feed back.
     lap_start: the start of t's lap (_lap_start), from which the stages' times into the lap
@@ -471,7 +474,11 @@ def _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, dt, a_del, governed, hin
     pedal command, whether a stage's saturation differs from stage 0's, dv/dt and the reference
     speed at stage 0. The states live
     in registers. The plant is inlined at its one call site, in the stage loop: three call
-    sites cost 2 s more of compiling for 4 % less run time.
+    sites cost 2 s more of compiling for 4 % less run time. The step itself is inlined at its
+    one call site, in run_segment's step loop (which also runs the sub-steps that locate a
+    switch, see _switch_start): its call, with the arrays flattened into some seventy
+    arguments, cost 18 % of a corrected step and 23 % of a legacy one, and a second call site
+    would compile the plant once more (3 s).
     """
     dv0 = di0 = pw0 = dv1 = di1 = pw1 = dv2 = di2 = pw2 = 0.0
     v = a = omega = torque = eta = vs1 = vs2 = 0.0
@@ -504,19 +511,20 @@ def _step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, dt, a_del, governed, hin
 
 
 @njit(**_JIT)
-def _split_step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, governed, hint, arrival, side0,
-                side1, v_end):
-    """Corrected step from (t; v0 ...) with a switch inside, located (Illinois regula falsi on the
-    sub-step length) and the step finished beyond it, so the switch costs no O(h) error (C 9).
-    Returns the new (v, I, x, E), or None where there is nothing to locate (then the free
-    step stands).
+def _switch_start(p, cyc_t, cyc_v, t, lap_start, v0, i0, h, governed, arrival, side0, side1, v_end):
+    """Where a corrected step from (t; v0, i0) has a switch inside: how run_segment locates it
+    (Illinois regula falsi on the sub-step length, _switch_next) and finishes the step beyond
+    it, so that the switch costs no O(h) error (C 9).
 
     arrival: the free step below v_cut ends at v_end >= v_cut; the rest is held at v_cut.
     Else the pedal command moves from saturation side0 to side1 (1 / 0 / -1, see _saturation):
     the integrator stops or restarts there (C 10), a jump in dI/dt that a fixed step smears
     over the step (an error of e h in I, kept while it is stopped). The sub-steps before the
-    crossing hold the integrator as at the start (a held full step must cross, else None),
-    the rest as beyond it. One call site of _step: each more cost about a second of compiling.
+    crossing hold the integrator as at the start (a held full step must cross, else the free
+    step stands), the rest as beyond it.
+
+    Returns the locator's state (see _switch_next) and the first sub-step's (length, governed,
+    windup mode); every sub-step starts from (t; v0, i0) until the rest's.
     """
     v_cut = p[V_CUT]
     if arrival:  # governed False, then True, as run-time values (literals: more compiling)
@@ -528,49 +536,47 @@ def _split_step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, 
         limit = 1.0 if (side0 == 1 or side1 == 1) else -1.0
         mode0 = np.int64(1 if side0 != 0 else 0)
         mode1 = np.int64(AUTO_WINDUP if side0 * side1 == -1 else (1 if side1 != 0 else 0))  # both: the first
-        reference = _reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, t, lap_start))
-        g_lo, g_hi = _pedal_command(p, reference, v0, i0) - limit, math.nan
-    lo, hi, tau, side, iterations = 0.0, h, h, 0, 0
-    bracketed, rest = arrival, False
-    v_evt, i_evt, x_evt, e_evt = v0, i0, x0, e0
-    t_s, v_s, i_s, length, held_s, mode_s = t, v0, i0, h, held0, mode0
+        start = _reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, t, lap_start))
+        g_lo, g_hi = _pedal_command(p, start, v0, i0) - limit, math.nan
+    lo, hi = 0.0, h
+    length = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo) if arrival else h
+    # (arrival's bracket is the free step's: the first sub-step is an iteration)
+    return (arrival, limit, held1, mode1, lo, hi, g_lo, g_hi, 0, 0, arrival), (length, held0, mode0)
+
+
+@njit(**_JIT)
+def _switch_next(p, cyc_t, cyc_v, t, lap_start, h, state, v_n, i_n, length):
+    """One iteration of the switch locator (_switch_start's state) on the sub-step of that length
+    from the step's start, which ended at (v_n, i_n). Returns (what next: LOCATE_ON with the next
+    sub-step's length, LOCATED with the switch's time into the step tau, whose sub-step's ends
+    are the event, or LOCATE_NONE: nothing to locate, the free step stands), the new state and
+    that length or tau."""
+    arrival, limit, held1, mode1, lo, hi, g_lo, g_hi, side, iterations, bracketed = state
     if arrival:
-        length = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
-    for _ in range(_EVENT_ITERATIONS + 2):  # a bracketing step, the iterations, the rest
-        v_n, i_n, dx, de = _step(p, motor, cyc_t, cyc_v, t_s, lap_start, v_s, i_s, length, a_del, held_s, hint,
-                                 mode_s, math.nan)[:4]
-        if rest:
-            return v_n, i_n, x_evt + dx, e_evt + de
-        if arrival:
-            g = v_n - v_cut
+        g = v_n - p[V_CUT]
+    else:
+        g = _pedal_command(p, _reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, t + length, lap_start)), v_n,
+                           i_n) - limit
+    if not bracketed:
+        if not g_lo * g < 0.0:
+            return LOCATE_NONE, state, length
+        g_hi, bracketed = g, True
+    else:
+        iterations += 1
+        if abs(g) <= 1e-13 * abs(limit) or hi - lo <= 1e-13 * h or iterations >= _EVENT_ITERATIONS:
+            return LOCATED, state, length
+        if (g < 0.0) == (g_lo < 0.0):
+            lo, g_lo = length, g
+            if side == -1:
+                g_hi *= 0.5
+            side = -1
         else:
-            g = _pedal_command(p, _reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, t + length, lap_start)), v_n,
-                               i_n) - limit
-        if not bracketed:
-            if not g_lo * g < 0.0:
-                return None
-            g_hi, bracketed = g, True
-        else:
-            iterations += 1
-            tau = length
-            v_evt, i_evt, x_evt, e_evt = v_n, i_n, x0 + dx, e0 + de
-            if abs(g) <= 1e-13 * abs(limit) or hi - lo <= 1e-13 * h or iterations >= _EVENT_ITERATIONS:
-                rest = True
-                t_s, v_s, i_s = t + tau, v_cut if arrival else v_evt, i_evt
-                length, held_s, mode_s = h - tau, held1, mode1
-                continue
-            if (g < 0.0) == (g_lo < 0.0):
-                lo, g_lo = tau, g
-                if side == -1:
-                    g_hi *= 0.5
-                side = -1
-            else:
-                hi, g_hi = tau, g
-                if side == 1:
-                    g_lo *= 0.5
-                side = 1
-        length = lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
-    return None
+            hi, g_hi = length, g
+            if side == 1:
+                g_lo *= 0.5
+            side = 1
+    state = (arrival, limit, held1, mode1, lo, hi, g_lo, g_hi, side, iterations, bracketed)
+    return LOCATE_ON, state, lo + (hi - lo) * (-g_lo) / (g_hi - g_lo)
 
 
 @njit(**_JIT)
@@ -792,24 +798,46 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         if t >= next_lap:
             lap_start = _lap_start(p, cyc_t, t)
             next_lap = lap_start + cyc_t[cyc_t.size - 1]
-        v1, i1, dx, de, v, a, omega, torque, eta, power, flat_out, v_stages, hint, u0, switched, dv, v_ref = _step(
-            p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, h, a_del, not below_limit, hint, np.int64(AUTO_WINDUP),
-            reference)
-        x1, e1 = x0 + dx, e0 + de
-        if locate_windup:
-            # (at t + h, the step's end as _split_step reads it too; the next major step's time
-            # (k + 1) h can be an ulp off that)
-            reference = _reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, t + h, lap_start))
-        # a switch inside the step: the arrival at v_cut, else the integrator's stop or restart (an
-        # arrival's step leaves a windup switch in it to the free sub-steps)
-        arrival, side0, side1 = below_limit and v1 >= p[V_CUT], 0, 0
-        if locate_windup and not arrival:
-            side0, side1 = _saturation(u0), _saturation(_pedal_command(p, reference, v1, i1))
-        if arrival or side0 != side1 or (locate_windup and switched):
-            located = _split_step(p, motor, cyc_t, cyc_v, t, lap_start, v0, i0, x0, e0, h, a_del, not below_limit,
-                                  hint, arrival, side0, side1, v1)
-            if located is not None:
-                v1, i1, x1, e1 = located
+        # the step, then the sub-steps that locate a switch inside it, if there is one (one call
+        # site of _step: see there); a sub-step starts at t_s from (v_s, i_s)
+        t_s, v_s, i_s, length, held, mode, ref_s = t, v0, i0, h, not below_limit, np.int64(AUTO_WINDUP), reference
+        v1 = i1 = dx = de = v = a = omega = torque = eta = power = v_stages = u0 = dv = v_ref = 0.0
+        x1 = e1 = x_evt = e_evt = 0.0
+        flat_out = switched = arrival = rest = False
+        locator = (False, 0.0, False, np.int64(0), 0.0, 0.0, 0.0, 0.0, 0, 0, False)
+        for call in range(_EVENT_ITERATIONS + 3):  # the step, a bracketing sub-step, the iterations, the rest
+            v_n, i_n, dx_n, de_n, v_o, a_o, omega_o, torque_o, eta_o, power_o, flat_o, stages_o, hint_o, u_o, \
+                switched_o, dv_o, ref_o = _step(p, motor, cyc_t, cyc_v, t_s, lap_start, v_s, i_s, length, a_del, held,
+                                                hint, mode, ref_s)
+            if call == 0:  # the step
+                v1, i1, dx, de, x1, e1 = v_n, i_n, dx_n, de_n, x0 + dx_n, e0 + de_n
+                v, a, omega, torque, eta, power, flat_out, v_stages, hint, u0, switched, dv, v_ref = (
+                    v_o, a_o, omega_o, torque_o, eta_o, power_o, flat_o, stages_o, hint_o, u_o, switched_o, dv_o, ref_o)
+                if locate_windup:
+                    # (at t + h, the step's end as the locator reads it too; the next major step's
+                    # time (k + 1) h can be an ulp off that)
+                    reference = _reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, t + h, lap_start))
+                # a switch inside the step: the arrival at v_cut, else the integrator's stop or restart
+                # (an arrival's step leaves a windup switch in it to the free sub-steps)
+                arrival, side0, side1 = below_limit and v1 >= p[V_CUT], 0, 0
+                if locate_windup and not arrival:
+                    side0, side1 = _saturation(u0), _saturation(_pedal_command(p, reference, v1, i1))
+                if not (arrival or side0 != side1 or (locate_windup and switched)):
+                    break
+                locator, (length, held, mode) = _switch_start(p, cyc_t, cyc_v, t, lap_start, v0, i0, h,
+                                                              not below_limit, arrival, side0, side1, v1)
+                ref_s = math.nan
+            elif rest:  # the step's rest beyond the switch: the step's end
+                v1, i1, x1, e1 = v_n, i_n, x_evt + dx_n, e_evt + de_n
+                break
+            else:
+                found, locator, length = _switch_next(p, cyc_t, cyc_v, t, lap_start, h, locator, v_n, i_n, length)
+                if found == LOCATE_NONE:
+                    break  # the free step stands
+                if found == LOCATED:  # the sub-step ends at the switch: the rest from there
+                    x_evt, e_evt, rest = x0 + dx_n, e0 + de_n, True
+                    t_s, v_s, i_s = t + length, p[V_CUT] if arrival else v_n, i_n
+                    length, held, mode = h - length, locator[2], locator[3]
         log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v, a
         log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega, torque, eta
         log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j], log[LOG_I, j] = power, e0, x0, i0

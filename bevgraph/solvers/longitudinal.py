@@ -876,9 +876,14 @@ def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpola
 
 def _full_throttle_acceleration(p, motor_arrays, v: float) -> float:
     """The plant's acceleration [m/s^2] at speed v [m/s] with no driver (full throttle), at a
-    guessed acceleration of 0: stage 0 of a step of length 0. (_step has the plant inlined and
-    is compiled with the runs; calling the plant itself would compile it once more, 2 s.)"""
-    return _k._step(p, motor_arrays, *_NO_CYCLE, 0.0, 0.0, v, 0.0, 0.0, 0.0, False, 0, _k.AUTO_WINDUP, math.nan)[5]
+    guessed acceleration of 0: the logged acceleration of one step from v, with p's cut-off
+    speed infinite (the plant is compiled once, inlined in run_segment; calling it on its own
+    would compile it once more, 3 s)."""
+    s = _initial_state()
+    s[_k.V] = v
+    log = np.empty((_k.N_LOG, 1))
+    _k.run_segment(p, motor_arrays, *_NO_CYCLE, s, 0, 1, 1, log, _NO_REF)
+    return float(log[_k.LOG_A, 0])
 
 
 def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
@@ -890,7 +895,7 @@ def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
     with surplus <= 0 brackets the first root.
     """
     p = _params(vehicle, motor, 1.0, corrected=True)
-    p[_k.OMEGA_MAX] = math.inf  # the cut-off is the separate bound; up to it the curve holds
+    p[_k.OMEGA_MAX] = p[_k.V_CUT] = math.inf  # the cut-off is the separate bound; up to it the curve holds
     motor_arrays = _motor_arrays(motor)
     cyc_t, cyc_v = _NO_CYCLE
 
