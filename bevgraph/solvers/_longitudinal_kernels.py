@@ -779,69 +779,77 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     # (locate_windup: the reference speed at the step's end, which the windup switch's test
     # needs, and the next step's stage 0 and tracking error reuse: one look-up)
     reference = math.nan
-    for j in range(n_steps):
-        k = k_first + j
-        t = k * h
-        if s[V] <= 0.0:
-            s[V] = 0.0  # limited integrator: reset the state at the major step
-        elif corrected and s[V] > p[V_CUT]:
-            s[V] = p[V_CUT]
-        v0, i0, x0, e0 = s[V], s[I], s[X], s[E]
-        a_del = s[A_DEL]
-        # (ref's logged v is the state v too: the corrected state is clamped to 0 .. v_cut)
-        if (merge and 1 <= j < ref.shape[1] and same(v0, ref[LOG_V, j], merge_tol)
-                and same(i0, ref[LOG_I, j], merge_tol) and same(a_del, ref[LOG_A, j - 1], merge_tol)):
-            return j, MERGES
-        # ode3 to t_{k+1}, computed up front (discarded if the run ends at step k); the Unit
-        # Delay keeps a_{k-1} through the minor stages (L §2)
-        below_limit = corrected and v0 < p[V_CUT]
-        if t >= next_lap:
-            lap_start = _lap_start(p, cyc_t, t)
-            next_lap = lap_start + cyc_t[cyc_t.size - 1]
-        # the step, then the sub-steps that locate a switch inside it, if there is one (one call
-        # site of _step: see there); a sub-step starts at t_s from (v_s, i_s)
-        t_s, v_s, i_s, length, held, mode, ref_s = t, v0, i0, h, not below_limit, np.int64(AUTO_WINDUP), reference
-        v1 = i1 = dx = de = v = a = omega = torque = eta = power = v_stages = u0 = dv = v_ref = 0.0
-        x1 = e1 = x_evt = e_evt = 0.0
-        flat_out = switched = arrival = rest = False
-        locator = (False, 0.0, False, np.int64(0), 0.0, 0.0, 0.0, 0.0, 0, 0, False)
-        for call in range(_EVENT_ITERATIONS + 3):  # the step, a bracketing sub-step, the iterations, the rest
-            v_n, i_n, dx_n, de_n, v_o, a_o, omega_o, torque_o, eta_o, power_o, flat_o, stages_o, hint_o, u_o, \
-                switched_o, dv_o, ref_o = _step(p, motor, cyc_t, cyc_v, t_s, lap_start, v_s, i_s, length, a_del, held,
-                                                hint, mode, ref_s)
-            if call == 0:  # the step
-                v1, i1, dx, de, x1, e1 = v_n, i_n, dx_n, de_n, x0 + dx_n, e0 + de_n
-                v, a, omega, torque, eta, power, flat_out, v_stages, hint, u0, switched, dv, v_ref = (
-                    v_o, a_o, omega_o, torque_o, eta_o, power_o, flat_o, stages_o, hint_o, u_o, switched_o, dv_o, ref_o)
-                if locate_windup:
-                    # (at t + h, the step's end as the locator reads it too; the next major step's
-                    # time (k + 1) h can be an ulp off that)
-                    reference = _reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, t + h, lap_start))
-                # a switch inside the step: the arrival at v_cut, else the integrator's stop or restart
-                # (an arrival's step leaves a windup switch in it to the free sub-steps)
-                arrival, side0, side1 = below_limit and v1 >= p[V_CUT], 0, 0
-                if locate_windup and not arrival:
-                    side0, side1 = _saturation(u0), _saturation(_pedal_command(p, reference, v1, i1))
-                if not (arrival or side0 != side1 or (locate_windup and switched)):
-                    break
+    # One call site of _step (see there) runs the steps and the sub-steps that locate a switch
+    # inside a step (locating: _switch_start, _switch_next; at most _EVENT_ITERATIONS + 2 a
+    # step); a sub-step starts at t_s from (v_s, i_s). The step's outputs go to its log column at
+    # once: carried through the loop they cost registers (5 % of a step).
+    j = 0
+    k, t, v0, i0, x0, e0, a_del, below_limit = k_first, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
+    t_s, v_s, i_s, length, held, mode, ref_s = 0.0, 0.0, 0.0, h, True, np.int64(AUTO_WINDUP), math.nan
+    v1 = i1 = v_stages = u0 = dv = v_ref = 0.0
+    x1 = e1 = x_evt = e_evt = 0.0
+    flat_out = switched = arrival = rest = locating = False
+    locator = (False, 0.0, False, np.int64(0), 0.0, 0.0, 0.0, 0.0, 0, 0, False)
+    while j < n_steps:
+        if not locating:
+            k = k_first + j
+            t = k * h
+            if s[V] <= 0.0:
+                s[V] = 0.0  # limited integrator: reset the state at the major step
+            elif corrected and s[V] > p[V_CUT]:
+                s[V] = p[V_CUT]
+            v0, i0, x0, e0 = s[V], s[I], s[X], s[E]
+            a_del = s[A_DEL]
+            # (ref's logged v is the state v too: the corrected state is clamped to 0 .. v_cut)
+            if (merge and 1 <= j < ref.shape[1] and same(v0, ref[LOG_V, j], merge_tol)
+                    and same(i0, ref[LOG_I, j], merge_tol) and same(a_del, ref[LOG_A, j - 1], merge_tol)):
+                return j, MERGES
+            # ode3 to t_{k+1}, computed up front (discarded if the run ends at step k); the Unit
+            # Delay keeps a_{k-1} through the minor stages (L §2)
+            below_limit = corrected and v0 < p[V_CUT]
+            if t >= next_lap:
+                lap_start = _lap_start(p, cyc_t, t)
+                next_lap = lap_start + cyc_t[cyc_t.size - 1]
+            t_s, v_s, i_s, length, held, mode, ref_s = t, v0, i0, h, not below_limit, np.int64(AUTO_WINDUP), reference
+        v_n, i_n, dx_n, de_n, v_o, a_o, omega_o, torque_o, eta_o, power_o, flat_o, stages_o, hint_o, u_o, \
+            switched_o, dv_o, ref_o = _step(p, motor, cyc_t, cyc_v, t_s, lap_start, v_s, i_s, length, a_del, held,
+                                            hint, mode, ref_s)
+        if not locating:  # the step
+            v1, i1, x1, e1 = v_n, i_n, x0 + dx_n, e0 + de_n
+            flat_out, v_stages, hint, u0, switched, dv, v_ref = (
+                flat_o, stages_o, hint_o, u_o, switched_o, dv_o, ref_o)
+            log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v_o, a_o
+            log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega_o, torque_o, eta_o
+            log[LOG_POWER, j], log[LOG_DX, j], log[LOG_DE, j] = power_o, dx_n, de_n
+            if locate_windup:
+                # (at t + h, the step's end as the locator reads it too; the next major step's
+                # time (k + 1) h can be an ulp off that)
+                reference = _reference(p, cyc_t, cyc_v, _into_lap(p, cyc_t, t + h, lap_start))
+            # a switch inside the step: the arrival at v_cut, else the integrator's stop or restart
+            # (an arrival's step leaves a windup switch in it to the free sub-steps)
+            arrival, side0, side1 = below_limit and v1 >= p[V_CUT], 0, 0
+            if locate_windup and not arrival:
+                side0, side1 = _saturation(u0), _saturation(_pedal_command(p, reference, v1, i1))
+            if arrival or side0 != side1 or (locate_windup and switched):
                 locator, (length, held, mode) = _switch_start(p, cyc_t, cyc_v, t, lap_start, v0, i0, h,
                                                               not below_limit, arrival, side0, side1, v1)
-                ref_s = math.nan
-            elif rest:  # the step's rest beyond the switch: the step's end
-                v1, i1, x1, e1 = v_n, i_n, x_evt + dx_n, e_evt + de_n
-                break
+                ref_s, locating, rest = math.nan, True, False
+                continue
+        elif rest:  # the step's rest beyond the switch: the step's end
+            v1, i1, x1, e1 = v_n, i_n, x_evt + dx_n, e_evt + de_n
+            locating = False
+        else:
+            found, locator, length = _switch_next(p, cyc_t, cyc_v, t, lap_start, h, locator, v_n, i_n, length)
+            if found == LOCATE_NONE:
+                locating = False  # the free step stands
             else:
-                found, locator, length = _switch_next(p, cyc_t, cyc_v, t, lap_start, h, locator, v_n, i_n, length)
-                if found == LOCATE_NONE:
-                    break  # the free step stands
                 if found == LOCATED:  # the sub-step ends at the switch: the rest from there
                     x_evt, e_evt, rest = x0 + dx_n, e0 + de_n, True
                     t_s, v_s, i_s = t + length, p[V_CUT] if arrival else v_n, i_n
                     length, held, mode = h - length, locator[2], locator[3]
-        log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v, a
-        log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega, torque, eta
-        log[LOG_POWER, j], log[LOG_E, j], log[LOG_X, j], log[LOG_I, j] = power, e0, x0, i0
-        log[LOG_DX, j], log[LOG_DE, j] = dx, de
+                continue
+        v, a = log[LOG_V, j], log[LOG_A, j]
+        log[LOG_E, j], log[LOG_X, j], log[LOG_I, j] = e0, x0, i0
         s[STAGE_V_MAX] = max(s[STAGE_V_MAX], v_stages)
         # discrete updates: running maximum, first major step at/above the mark (L §5), how far
         # the car is off its cycle
@@ -887,4 +895,5 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
         if code != SEGMENT_END:
             return j + 1, code
         s[V], s[I], s[X], s[E] = v1, i1, x1, e1
+        j += 1
     return n_steps, SEGMENT_END
