@@ -478,7 +478,9 @@ def _params(vehicle: Vehicle, motor: MotorMap, time_step: float, *, grade: float
     p[_k.USE_DRIVER], p[_k.USE_CYCLE] = float(driver), float(cycle)
     p[_k.CORRECTED] = float(corrected)
     p[_k.BATTERY_STOP] = float(battery_stop)
-    p[_k.FZ1_STATIC], p[_k.FZ2_STATIC] = _k.normal_loads(p, 0.0)
+    # (the kernels' Python originals where Python calls them once: compiling them for that took
+    # a first run 0.3 s)
+    p[_k.FZ1_STATIC], p[_k.FZ2_STATIC] = _k.normal_loads.py_func(p, 0.0)
     p[_k.LOAD_TRANSFER] = p[_k.M_H] / p[_k.WHEELBASE]
     if not corrected:
         if veh.corrected_only:
@@ -698,7 +700,7 @@ def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k
 def _repeats(a: np.ndarray, b: np.ndarray, tolerance: float) -> bool:
     """The states that feed back (v, I, a_del) match at two lap boundaries, to a relative
     tolerance (the kernel's test of a lap merge)."""
-    return all(_k.same(a[i], b[i], tolerance) for i in (_k.V, _k.I, _k.A_DEL))
+    return all(_k.same.py_func(a[i], b[i], tolerance) for i in (_k.V, _k.I, _k.A_DEL))
 
 
 def _skip_laps(p, s, k: int, out: _Outcome, lap_steps: int, k_stop: int, rise: float,
@@ -975,11 +977,18 @@ def slope_check(vehicle: Vehicle, motor: MotorMap, *, grade: float = 0.12, speed
                 + p[_k.GRADE_FORCE])
     mu, front, rear = p[_k.MU], vehicle.front_driven, vehicle.rear_driven
     traction = mu * (fz_front * front + fz_rear * rear)
-    torque = _k.drive_for_force(required, mu * fz_front, mu * fz_rear, front, rear) / p[_k.DRIVE_GAIN]
+    torque = _k.drive_for_force.py_func(required, mu * fz_front, mu * fz_rear, front, rear) / p[_k.DRIVE_GAIN]
     omega = speed / vehicle.tyre_radius * vehicle.drive_ratio
     limit = continuous_fraction * _k.peak_torque(_motor_arrays(motor), omega, motor.max_speed)
     return SlopeCheck(required_force=required, traction_limit=traction, traction_margin=traction - required,
                       required_torque=torque, torque_limit=limit, torque_margin=limit - torque)
+
+
+def _mean_square(y: np.ndarray, step: float, period: float) -> float:
+    """The integral of y^2 over a lap by the trapezoid rule, samples step [s] apart, over its
+    period [s] (np.trapezoid took 0.1 ms for a 30 000-step lap; np.dot would call BLAS, whose
+    threads spin on the cores a sweep's other workers need: a sweep ran 3x slower)."""
+    return step * (float(np.sum(y * y)) - 0.5 * (y[0] ** 2 + y[-1] ** 2)) / period
 
 
 def continuous_torque_check(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle,
@@ -992,14 +1001,15 @@ def continuous_torque_check(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle
     this lap whenever the battery lasts it, so its trace is reused instead of a second run.
     """
     tr = range_run.trace if range_run is not None else None
-    if tr is None or tr.time.size == 0 or tr.time[-1] < cycle.period or not np.isclose(tr.time[1] - tr.time[0], time_step):
+    if (tr is None or tr.time.size < 2 or tr.time[-1] < cycle.period
+            or not math.isclose(float(tr.time[1] - tr.time[0]), time_step, rel_tol=1e-9)):
         p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True,
                     battery_stop=False)
         tr = _simulate(p, motor, cycle, _stop_step(cycle.period, time_step), MAX_STEPS).trace
     # the first lap's steps (the times increase)
     lap = slice(0, int(np.searchsorted(tr.time, cycle.period * (1 + 1e-12), side="right")))
-    time, torque, speed = tr.time[lap], tr.motor_torque[lap], tr.motor_speed[lap]
-    rms_torque = math.sqrt(np.trapezoid(torque**2, time) / cycle.period)
-    rms_speed = math.sqrt(np.trapezoid(speed**2, time) / cycle.period)
+    torque, speed = tr.motor_torque[lap], tr.motor_speed[lap]
+    rms_torque = math.sqrt(_mean_square(torque, time_step, cycle.period))
+    rms_speed = math.sqrt(_mean_square(speed, time_step, cycle.period))
     limit = continuous_fraction * _k.peak_torque(_motor_arrays(motor), rms_speed, motor.max_speed)
     return TorqueCheck(tr, rms_torque=rms_torque, rms_speed=rms_speed, torque_limit=limit, margin=limit - rms_torque)
