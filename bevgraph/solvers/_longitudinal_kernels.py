@@ -685,7 +685,8 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, lap_energy, lap_distan
     moves them. Applies run_segment's stop rules (_stop_code: X_END and T_END interpolated as
     there) to all of them (they are not simulated, so no step budget cuts them) and, corrected,
     the near-miss watch (_near_miss).
-    Returns (steps up to and including the stop, code, their largest |v - v_cycle|); code
+    Returns (steps up to and including the stop, code, their largest |v - v_cycle|: legacy
+    only; a corrected lap's steps, as its speed between them, counted when simulated); code
     SEGMENT_END when the run does not end there (then the steps are all the lap's from first,
     and s is as it was, but for the near-miss watch where run_steps: the steps are the run's
     whether it ends there or not, the rest of a merged lap). lap_energy, lap_distance: of a
@@ -695,7 +696,8 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, lap_energy, lap_distan
     h = p[H]
     e_prev, x_prev = s[E_PREV], s[X_PREV]
     near, near_x, rising = s[NEAR_MISS], s[NEAR_MISS_X], s[E_RISING]
-    watch_near = p[CORRECTED] != 0.0 and p[BATTERY_STOP] != 0.0
+    corrected = p[CORRECTED] != 0.0
+    watch_near = corrected and p[BATTERY_STOP] != 0.0
     worst = 0.0
     n = lap.shape[1] - first
     for j in range(n):
@@ -705,7 +707,8 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, lap_energy, lap_distan
         e = s[E] + (lap[LOG_E, c] - lap[LOG_E, first])
         x = s[X] + (lap[LOG_X, c] - lap[LOG_X, first])
         v = lap[LOG_V, c]
-        worst = max(worst, abs(v - cycle_speed(p, cyc_t, cyc_v, t, math.nan)))
+        if not corrected:
+            worst = max(worst, abs(v - cycle_speed(p, cyc_t, cyc_v, t, math.nan)))
         if watch_near:
             _near_miss(p, s, e)
         code = _stop_code(p, s, m, k_stop, t, v, x, e)
