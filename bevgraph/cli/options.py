@@ -10,6 +10,7 @@ from ..api import load
 from ..engine.cache import ResultCache, default_cache_dir
 from ..engine.errors import InputError
 from ..engine.model import Model
+from ..solvers import warmup
 
 
 def parse_sets(pairs: tuple[str, ...]) -> dict[str, str]:
@@ -23,7 +24,9 @@ def parse_sets(pairs: tuple[str, ...]) -> dict[str, str]:
 
 
 def open_model(model: str | None, profile: str | None, sets: tuple[str, ...] = (), no_cache: bool = True) -> Model:
-    """The model of a command: the file (default: the final design) under the profile, with the sets."""
+    """The model of a command: the file (default: the final design) under the profile, with the sets.
+    On a first run the lateral kernels compile in a second process meanwhile (solvers.warmup)."""
+    warmup.start()
     cache = ResultCache(None) if no_cache else ResultCache(default_cache_dir())
     return load(model, profile, cache=cache, set=parse_sets(sets))
 

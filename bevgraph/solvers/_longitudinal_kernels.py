@@ -792,7 +792,8 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     v1 = i1 = v_stages = u0 = dv = v_ref = 0.0
     x1 = e1 = x_evt = e_evt = 0.0
     flat_out = switched = arrival = rest = locating = False
-    locator = (False, 0.0, False, np.int64(0), 0.0, 0.0, 0.0, 0.0, 0, 0, False)
+    no = h < 0.0  # (False, typed bool: literal constants in the tuple would compile _switch_next twice)
+    locator = (no, 0.0, no, np.int64(0), 0.0, 0.0, 0.0, 0.0, np.int64(0), np.int64(0), no)
     while j < n_steps:
         if not locating:
             k = k_first + j

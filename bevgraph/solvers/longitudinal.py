@@ -908,9 +908,8 @@ def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
     speeds = np.append(motor.peak_speed[motor.peak_speed < motor.max_speed] * vehicle.tyre_radius
                        / vehicle.drive_ratio, v_cut)
     speeds[0] = max(speeds[0], 1e-9)  # rolling resistance acts for v > 0
-    values = [surplus(v) for v in speeds]
-    for j, value in enumerate(values):
-        if value <= 0.0:
+    for j, v in enumerate(speeds):  # (the surplus at each breakpoint in turn, up to the first root's)
+        if surplus(v) <= 0.0:
             if j == 0:
                 return TopSpeed(0.0, v_cut, "road load")
             root = brentq(surplus, speeds[j - 1], speeds[j], xtol=1e-12, rtol=4 * np.finfo(float).eps)
