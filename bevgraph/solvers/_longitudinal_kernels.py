@@ -679,12 +679,13 @@ def replay_flat_out(p, cyc_t, cyc_v, s, k, k_stop, n_max, cycle):
 
 
 @njit(**_JIT)
-def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, lap_energy, lap_distance, run_steps):
+def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, end, lap_energy, lap_distance, run_steps):
     """Where a run that repeats a lap ends within it: the steps k, k + 1 ... of the run are those
-    of lap from column first on, shifted to start from s's x and E (at step k) as _shifted
-    moves them. Applies run_segment's stop rules (_stop_code: X_END and T_END interpolated as
-    there) to all of them (they are not simulated, so no step budget cuts them) and, corrected,
-    the near-miss watch (_near_miss).
+    of lap from column first to end - 1 (end: the lap's length; the array may be wider),
+    shifted to start from s's x and E (at step k) as _shifted moves them. Applies
+    run_segment's stop rules (_stop_code: X_END and T_END interpolated as there) to all of
+    them (they are not simulated, so no step budget cuts them) and, corrected, the near-miss
+    watch (_near_miss).
     Returns (steps up to and including the stop, code, their largest |v - v_cycle|: legacy
     only; a corrected lap's steps, as its speed between them, counted when simulated); code
     SEGMENT_END when the run does not end there (then the steps are all the lap's from first,
@@ -699,7 +700,7 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, lap_energy, lap_distan
     corrected = p[CORRECTED] != 0.0
     watch_near = corrected and p[BATTERY_STOP] != 0.0
     worst = 0.0
-    n = lap.shape[1] - first
+    n = end - first
     for j in range(n):
         c = first + j
         m = k + j
@@ -714,7 +715,7 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, lap_energy, lap_distan
         code = _stop_code(p, s, m, k_stop, t, v, x, e)
         if code != SEGMENT_END:
             if watch_near and not math.isnan(lap_energy):
-                _near_miss_before(p, s, lap, c, s[E] - lap_energy - lap[LOG_E, first],
+                _near_miss_before(p, s, lap, c, end, s[E] - lap_energy - lap[LOG_E, first],
                                   s[X] - lap_distance - lap[LOG_X, first], s[E], s[X])
             return j + 1, code, worst
         s[E_PREV], s[X_PREV] = e, x  # the interpolation's step before
@@ -725,14 +726,14 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, lap_energy, lap_distan
 
 
 @njit(**_JIT)
-def _near_miss_before(p, s, lap, start, e_shift, x_shift, e_end, x_end):
-    """The near-miss watch over lap's columns start .. end as the lap jumped before the last one
+def _near_miss_before(p, s, lap, start, end, e_shift, x_shift, e_end, x_end):
+    """The near-miss watch over lap's columns start .. end - 1 as the lap jumped before the last one
     ran them (E = lap E + e_shift, x = lap x + x_shift), then its end (e_end, x_end: the last
     lap's start): peaks there come within a lap of the stop too. Column start, the stop's
     phase, only leads in. The watch's state in s is the last lap's, so it is kept and put back."""
     e_prev, x_prev, rising = s[E_PREV], s[X_PREV], s[E_RISING]
     s[E_RISING] = 0.0
-    for c in range(start, lap.shape[1]):
+    for c in range(start, end):
         e, x = lap[LOG_E, c] + e_shift, lap[LOG_X, c] + x_shift
         if c > start:
             _near_miss(p, s, e)

@@ -592,6 +592,8 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
         n = min(chunk, max_steps - simulated)
         if keep is None:
             buffer = np.empty((_k.N_LOG, n))
+        elif n_kept == 0 and n <= keep:  # the first chunk logs into the kept steps themselves
+            buffer = kept
         else:  # the kept steps are copied out of a reused buffer
             buffer, slot = _scratch_log(n, slot), 1 - slot
         ref = last_lap if merging and last_lap is not None and math.isnan(out.lap_energy) else _NO_REF
@@ -602,16 +604,18 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
             head.append(log)
         elif n_kept < keep:
             m = min(done, keep - n_kept)
-            kept[:, n_kept:n_kept + m] = log[:, :m]
+            if buffer is not kept:
+                kept[:, n_kept:n_kept + m] = log[:, :m]
             n_kept += m
         k += done
         simulated += done
         if out.code == _k.FLAT_OUT:
             log = _replay_flat_out(p, s, k - 1, log, k_stop, max_steps - simulated, cyc_t, cyc_v, out)
         if out.code == _k.MERGES:
-            rest = ref.shape[1] - done
-            into = buffer[:, done:done + rest] if keep is not None and buffer.shape[1] >= done + rest else None
-            tail, out.code = _merge_lap(p, s, k, done, ref, previous, k_stop, cyc_t, cyc_v, into,
+            rest = lap_steps - done
+            into = (buffer[:, done:done + rest] if keep is not None and buffer is not kept
+                    and buffer.shape[1] >= done + rest else None)
+            tail, out.code = _merge_lap(p, s, k, done, ref, lap_steps, previous, k_stop, cyc_t, cyc_v, into,
                                         whole=keep is None)
             if keep is None:
                 head.append(tail)
@@ -644,7 +648,9 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
                     out.code, out.laps_replayed = code, 1
                     break
             previous = s.copy()
-            last_lap = log if log.shape[1] == lap_steps else None
+            # (the first lap's log is the kept steps', one column wider: its lap_steps columns are
+            # read, and the array stays C-contiguous, the layout the kernels are compiled for)
+            last_lap = (kept if buffer is kept else log) if log.shape[1] == lap_steps else None
     else:
         out.code = _STEP_LIMIT
     if out.code == _k.NON_FINITE:
@@ -674,7 +680,7 @@ def _replay_flat_out(p, s, k: int, log: np.ndarray, k_stop: int, budget: int, cy
     return end[:, None]
 
 
-def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k_stop: int,
+def _merge_lap(p, s, k: int, j: int, before: np.ndarray, lap_steps: int, boundary: np.ndarray, k_stop: int,
                cyc_t, cyc_v, into: np.ndarray | None, whole: bool) -> tuple[np.ndarray, int]:
     """Finish a lap whose state at step k, phase j of the lap, equals that of the lap before at
     phase j (``before``: that lap's log; ``boundary``: the state at its end) with the rest of
@@ -685,10 +691,11 @@ def _merge_lap(p, s, k: int, j: int, before: np.ndarray, boundary: np.ndarray, k
     ``into`` when given, SEGMENT_END) with s at the end of the lap: the lap before's end state
     (v, I, a_del), so the lap boundaries repeat.
     """
-    replay, code = _replay_lap(p, s, k, before, k_stop, cyc_t, cyc_v, first=j, whole=whole, run_steps=True)
+    replay, code = _replay_lap(p, s, k, before, k_stop, cyc_t, cyc_v, first=j, end=lap_steps, whole=whole,
+                               run_steps=True)
     if replay is not None:
         return replay, code
-    rest = _shifted(p, s, k, before, j, before.shape[1], into=into)
+    rest = _shifted(p, s, k, before, j, lap_steps, into=into)
     s[_k.E] += boundary[_k.E] - before[_k.LOG_E, j]
     s[_k.X] += boundary[_k.X] - before[_k.LOG_X, j]
     s[_k.E_PREV], s[_k.X_PREV], s[_k.V_PREV] = rest[_k.LOG_E, -1], rest[_k.LOG_X, -1], rest[_k.LOG_V, -1]
@@ -731,9 +738,10 @@ def _skip_laps(p, s, k: int, out: _Outcome, lap_steps: int, k_stop: int, rise: f
 
 
 def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, cyc_t, cyc_v, *, first: int = 0,
-                whole: bool = True, jumped: tuple[float, float] = (math.nan, math.nan), run_steps: bool = False):
+                end: int | None = None, whole: bool = True, jumped: tuple[float, float] = (math.nan, math.nan),
+                run_steps: bool = False):
     """End the run on the lap that starts at step k from the boundary state s, replayed from lap
-    (from its column first on).
+    (its columns first .. end - 1; end: lap's width unless given, for a wider array).
 
     lap is the log of the last simulated lap, which started from the state s repeats (v, I,
     a_del); the lap from s is that trajectory shifted to step k and by s's energy and distance.
@@ -751,7 +759,8 @@ def _replay_lap(p, s, k: int, lap: np.ndarray, k_stop: int, cyc_t, cyc_v, *, fir
     (and the repeated state matches only to a tolerance), so the stop step could differ from a
     re-simulation only where E_useful - E_k is within such rounding (~1e-6 J) of 0.
     """
-    n, code, worst = _k.replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, *jumped, run_steps)
+    end = lap.shape[1] if end is None else end
+    n, code, worst = _k.replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, end, *jumped, run_steps)
     if code == _k.SEGMENT_END:
         return None, None
     stop = first + n  # lap column after the stop step's
