@@ -686,8 +686,8 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, end, lap_energy, lap_d
     run_segment's stop rules (_stop_code: X_END and T_END interpolated as there) to all of
     them (they are not simulated, so no step budget cuts them) and, corrected, the near-miss
     watch (_near_miss).
-    Returns (steps up to and including the stop, code, their largest |v - v_cycle|: legacy
-    only; a corrected lap's steps, as its speed between them, counted when simulated); code
+    Returns (steps up to and including the stop, code, their largest |v - v_cycle|, but for a
+    corrected run on a cycle with 1 s steps: 0, counted where the lap was simulated); code
     SEGMENT_END when the run does not end there (then the steps are all the lap's from first,
     and s is as it was, but for the near-miss watch where run_steps: the steps are the run's
     whether it ends there or not, the rest of a merged lap). lap_energy, lap_distance: of a
@@ -699,6 +699,9 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, end, lap_energy, lap_d
     near, near_x, rising = s[NEAR_MISS], s[NEAR_MISS_X], s[E_RISING]
     corrected = p[CORRECTED] != 0.0
     watch_near = corrected and p[BATTERY_STOP] != 0.0
+    # (a corrected run on a cycle whose times are 1 s apart counted these steps' error, and the
+    # error between them, where it simulated the lap they repeat, with the same arithmetic)
+    scan_error = not corrected or p[CYCLE_UNIT_STEPS] == 0.0
     worst = 0.0
     n = end - first
     for j in range(n):
@@ -708,7 +711,7 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, end, lap_energy, lap_d
         e = s[E] + (lap[LOG_E, c] - lap[LOG_E, first])
         x = s[X] + (lap[LOG_X, c] - lap[LOG_X, first])
         v = lap[LOG_V, c]
-        if not corrected:
+        if scan_error:
             worst = max(worst, abs(v - cycle_speed(p, cyc_t, cyc_v, t, math.nan)))
         if watch_near:
             _near_miss(p, s, e)

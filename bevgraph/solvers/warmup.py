@@ -3,7 +3,7 @@
 numba compiles every kernel the first time a run needs it (then caches it on disk), one at a
 time. A first evaluation compiles the longitudinal step loop (``run_segment``, about 7 s) and
 then the lateral kernels (the skidpad's steady state and time run, about 2 s). ``start`` sees
-whether the step loop has no cache entry yet (a first run after an install or a change of the
+whether neither has a cache entry yet (a first run after an install or a change of the
 kernels) and, if so, compiles the lateral kernels in a background process while this one
 compiles the step loop; by the time the skidpad needs them they are on disk. The process
 writes only numba's cache (its output is discarded), ends by itself, and is best effort: if it
@@ -15,27 +15,36 @@ import os
 import subprocess
 import sys
 
+_COMPILE = "from bevgraph.solvers.warmup import compile_lateral; compile_lateral()"
+# (started by a short-lived launcher that this process waits for: the compile is then nobody's
+# child here, and leaves neither a zombie nor a still-running Popen behind)
+_LAUNCH = ("import subprocess, sys; subprocess.Popen([sys.executable, '-c', sys.argv[1]], stdin=subprocess.DEVNULL, "
+           "stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)")
+
+
+def _cached(dispatcher) -> bool | None:
+    """Whether numba's cache has an index for a kernel (None if that cannot be told)."""
+    try:  # (numba's cache index file: not a public API, hence the fallback)
+        return os.path.exists(dispatcher._cache._cache_file._index_path)
+    except AttributeError:
+        return None
+
 
 def _cold() -> bool:
-    """Whether numba's cache has no index for the step loop yet (False if that cannot be told)."""
-    from . import _longitudinal_kernels
+    """Whether neither the step loop nor the lateral kernels are in numba's cache yet."""
+    from . import _longitudinal_kernels, lateral
 
-    try:  # (numba's cache index file: not a public API, hence the fallback)
-        index = _longitudinal_kernels.run_segment._cache._cache_file._index_path
-    except AttributeError:
-        return False
-    return not os.path.exists(index)
+    return all(_cached(d) is False for d in (_longitudinal_kernels.run_segment, lateral._run, lateral._newton))
 
 
 def start() -> None:
     """On a cold cache, compile the lateral kernels in a background process."""
-    if not _cold():
+    if not sys.executable or not _cold():
         return
     try:
-        subprocess.Popen([sys.executable, "-c", "from bevgraph.solvers.warmup import compile_lateral; compile_lateral()"],
-                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                         start_new_session=True)
-    except OSError:  # no process to spare: compile here, as without it
+        subprocess.run([sys.executable, "-c", _LAUNCH, _COMPILE], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL, timeout=30, check=False)
+    except (OSError, subprocess.SubprocessError):  # no process to spare: compile here, as without it
         pass
 
 

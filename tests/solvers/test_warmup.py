@@ -15,17 +15,22 @@ def _python(code: str, cache) -> str:
 
 
 def test_a_cold_cache_starts_the_lateral_compile_in_the_background(tmp_path):
-    # an empty numba cache is a first run: start() returns at once and a second process compiles
-    started = _python("import time; from bevgraph.solvers import warmup; cold = warmup._cold(); t = time.monotonic(); "
-                      "warmup.start(); print(cold, time.monotonic() - t < 1.0)", tmp_path)
-    assert started == "True True"
+    # an empty numba cache is a first run: start() returns at once, and the compile is not this
+    # process's child (no zombie, nothing left to wait for)
+    started = _python("import os, time; from bevgraph.solvers import warmup; cold = warmup._cold(); "
+                      "t = time.monotonic(); warmup.start(); quick = time.monotonic() - t < 1.0\n"
+                      "try:\n    os.waitpid(-1, os.WNOHANG); orphan = False\n"
+                      "except ChildProcessError:\n    orphan = True\n"
+                      "print(cold, quick, orphan)", tmp_path)
+    assert started == "True True True"
     wanted = ("lateral._newton-*.nbi", "lateral._run-*.nbi", "lateral._newton-*.nbc", "lateral._run-*.nbc")
     deadline = time.monotonic() + 240  # (compiling takes a few seconds; bounded wait)
     while time.monotonic() < deadline and not all(list(tmp_path.rglob(w)) for w in wanted):
         time.sleep(0.25)
     assert all(list(tmp_path.rglob(w)) for w in wanted), sorted(p.name for p in tmp_path.rglob("*"))
-    # what it compiled is what the skidpad loads (no compile here), and the step loop is left to the run
+    # what it compiled is what the skidpad loads (no compile here); the cache is no longer cold,
+    # so a later command starts no second compile
     loaded = _python("from bevgraph.solvers import lateral, warmup; warmup.compile_lateral(); "
                      "print(*(sum(getattr(f.stats, c).values()) for f in (lateral._run, lateral._newton) "
                      "for c in ('cache_hits', 'cache_misses')), warmup._cold())", tmp_path)
-    assert loaded.split() == ["1", "0", "1", "0", "True"]
+    assert loaded.split() == ["1", "0", "1", "0", "False"]
