@@ -908,7 +908,6 @@ def top_speed(vehicle: Vehicle, motor: MotorMap) -> TopSpeed:
     p = _params(vehicle, motor, 1.0, corrected=True)
     p[_k.OMEGA_MAX] = p[_k.V_CUT] = math.inf  # the cut-off is the separate bound; up to it the curve holds
     motor_arrays = _motor_arrays(motor)
-    cyc_t, cyc_v = _NO_CYCLE
 
     def surplus(v: float) -> float:  # full-throttle acceleration [m/s^2], v > 0
         return _full_throttle_acceleration(p, motor_arrays, v)
