@@ -224,7 +224,7 @@ def _peak_torque_near(motor, omega, omega_max, hint):
 
 
 # (inlined: its call, with the motor tuple flattened into some forty arguments, cost 6 % of a
-# corrected step; compiling takes about 0.4 s more)
+# corrected step; compiling takes about 0.3 s more)
 @njit(inline="always", **_JIT)
 def efficiency(motor, torque, omega):
     """Bilinear lookup of the efficiency table[torque, speed], both inputs clipped to the grid (L §4.2)."""

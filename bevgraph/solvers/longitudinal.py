@@ -613,8 +613,7 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
             log = _replay_flat_out(p, s, k - 1, log, k_stop, max_steps - simulated, cyc_t, cyc_v, out)
         if out.code == _k.MERGES:
             rest = lap_steps - done
-            into = (buffer[:, done:done + rest] if keep is not None and buffer is not kept
-                    and buffer.shape[1] >= done + rest else None)
+            into = buffer[:, done:done + rest] if keep is not None and buffer.shape[1] >= done + rest else None
             tail, out.code = _merge_lap(p, s, k, done, ref, lap_steps, previous, k_stop, cyc_t, cyc_v, into,
                                         whole=keep is None)
             if keep is None:
