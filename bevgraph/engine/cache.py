@@ -25,6 +25,7 @@ import hashlib
 import json
 import math
 import os
+import struct
 import sys
 import tempfile
 from collections import OrderedDict
@@ -54,9 +55,14 @@ def default_cache_dir() -> Path:
     return Path(base) / "bevgraph"
 
 
+_FLOAT_BYTES = struct.Struct("=d").pack  # a float's bits, as np.float64(x).tobytes() gives them
+
+
 def _feed(h: "hashlib._Hash", value: Any) -> None:
     """Hash a value by content; floats by their exact bits, -0.0 folded into 0.0."""
-    if isinstance(value, bool) or value is None:
+    if type(value) is float:  # the most common input: no isinstance chain, no numpy scalar
+        h.update(b"f" + _FLOAT_BYTES(value + 0.0))
+    elif isinstance(value, bool) or value is None:
         h.update(f"b{value!r};".encode())
     elif isinstance(value, (int, float, np.floating, np.integer)):
         h.update(b"f" + np.float64(value + 0.0).tobytes())
@@ -278,6 +284,7 @@ class ResultCache:
                 max_bytes = int(positive_from_env("BEVGRAPH_CACHE_MAX_MB", DEFAULT_MAX_MB, "megabytes") * 2**20)
         self.max_bytes = max_bytes
         self._written = None  # bytes written since the last size check (None: not checked yet)
+        self._folders: set[Path] = set()  # sub-folders made (or found) by this cache
 
     def _path(self, key: str) -> Path:
         return self.folder / key[:2] / f"{key}{SUFFIX}"
@@ -319,8 +326,7 @@ class ResultCache:
         path = self._path(key)
         tmp = None
         try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=SUFFIX)
+            fd, tmp = self._temporary(path.parent)
             with os.fdopen(fd, "wb") as fh:
                 np.savez(fh, allow_pickle=False, **members)
                 size = fh.tell()
@@ -330,6 +336,19 @@ class ResultCache:
             # an unwritable cache must not stop a computation; the value is still in memory
             if tmp is not None:
                 _discard(Path(tmp))
+
+    def _temporary(self, folder: Path) -> tuple[int, str]:
+        """A new temporary file in folder (made if missing; a sweep writes a row every few
+        milliseconds, so the folders already made are remembered instead of asked for again)."""
+        if folder not in self._folders:
+            folder.mkdir(parents=True, exist_ok=True)
+            self._folders.add(folder)
+        try:
+            return tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=SUFFIX)
+        except FileNotFoundError:  # removed meanwhile (the cache cleared by hand)
+            self._folders.discard(folder)
+            folder.mkdir(parents=True, exist_ok=True)
+            return tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=SUFFIX)
 
     def _account(self, size: int) -> None:
         """Prune once per tenth of the budget written (and at the first write of a process)."""

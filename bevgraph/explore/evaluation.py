@@ -40,19 +40,31 @@ WORKER_CACHE = "worker default"  # Job.cache_dir: each worker's own default_cach
 _MISSING = object()
 
 
-def _array_bytes(value: Any, depth: int = 0) -> int:
-    """Bytes of the numpy arrays a result holds (dataclasses, tuples, lists, dicts; 4 levels)."""
+_SCALARS = {float, bool, int, str, type(None)}
+
+
+def _bytes_left(value: Any, budget: float, depth: int = 0) -> float:
+    """budget [bytes] less the numpy arrays a result holds (dataclasses, tuples, lists, dicts; 4
+    levels); the count stops once below 0 (a simulation's traces are megabytes)."""
+    if type(value) in _SCALARS:  # (a result row: some seventy of them)
+        return budget
     if isinstance(value, np.ndarray):
-        return value.nbytes
+        return budget - value.nbytes
     if depth >= 4:
-        return 0
+        return budget
     if is_dataclass(value) and not isinstance(value, type):
-        return sum(_array_bytes(getattr(value, f.name), depth + 1) for f in fields(value))
-    if isinstance(value, (list, tuple)):
-        return sum(_array_bytes(v, depth + 1) for v in value)
-    if isinstance(value, dict):
-        return sum(_array_bytes(v, depth + 1) for v in value.values())
-    return 0
+        items: Iterable = (getattr(value, f.name) for f in fields(value))
+    elif isinstance(value, (list, tuple)):
+        items = value
+    elif isinstance(value, dict):
+        items = value.values()
+    else:
+        return budget
+    for item in items:
+        budget = _bytes_left(item, budget, depth + 1)
+        if budget < 0:
+            break
+    return budget
 
 
 class SweepCache(ResultCache):
@@ -66,7 +78,7 @@ class SweepCache(ResultCache):
         self.min_seconds = min_seconds
 
     def put(self, key: str, value: Any, seconds: float | None = None) -> None:
-        if (seconds is None or seconds >= self.min_seconds) and _array_bytes(value) <= self.disk_limit:
+        if (seconds is None or seconds >= self.min_seconds) and _bytes_left(value, self.disk_limit) >= 0:
             super().put(key, value, seconds)
         else:
             self._remember(key, value)

@@ -83,9 +83,11 @@ is simulated in full). ``early_exit=False`` gives the full runs, the reference.
 """
 from __future__ import annotations
 
+import functools
+import hashlib
 import math
 import threading
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import ClassVar
 
 import numpy as np
@@ -189,6 +191,16 @@ class Vehicle:
             raise SimulationError(f"Vehicle.auxiliary_power must be finite and >= 0, got {self.auxiliary_power!r}")
         if self.road_load is not None:
             check_road_load(*self.road_load)
+
+    @functools.cached_property
+    def _fingerprint(self) -> str:
+        # repr of a float round-trips it exactly: equal texts are equal vehicles
+        values = tuple(getattr(self, f.name) for f in fields(self))
+        return hashlib.sha256(f"Vehicle{values!r}".encode()).hexdigest()
+
+    def fingerprint(self) -> str:
+        """SHA-256 of the fields (a frozen vehicle: hashed once, not at every cache key)."""
+        return self._fingerprint
 
     @property
     def corrected_only(self) -> bool:
@@ -524,7 +536,7 @@ class _Outcome:
     state: np.ndarray
     trace: Trace
     code: int
-    end: np.ndarray | None = None  # log column of the last step of the run
+    end: np.ndarray | None = None  # log column of the last step of the run: _END_ROWS, the others NaN
     speed_error: float = math.nan  # largest |v - v_cycle| over the run's steps [m/s] (with a cycle)
     lap_energy: float = math.nan
     lap_distance: float = math.nan
@@ -654,7 +666,8 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
         out.code = _STEP_LIMIT
     if out.code == _k.NON_FINITE:
         raise SimulationError(f"longitudinal run went non-finite at t = {log[_k.LOG_T, -1]:.6g} s")
-    out.end = log[:, -1].copy()
+    out.end = np.full(_k.N_LOG, math.nan)  # (a merged lap's rest holds only these rows)
+    out.end[_END_ROWS] = log[_END_ROWS, -1]
     out.speed_error = float(s[_k.SPEED_ERROR]) if cycle is not None else math.nan
     out.trace = Trace.from_log(np.concatenate(head, axis=1) if keep is None else kept[:, :n_kept])
     return out
@@ -679,6 +692,12 @@ def _replay_flat_out(p, s, k: int, log: np.ndarray, k_stop: int, budget: int, cy
     return end[:, None]
 
 
+# the log rows a replayed lap's steps are read for (kernel replay_lap, _replay_lap and the
+# run's end, _END_ROWS), besides the time, energy and distance that _shifted computes
+_REPLAYED_ROWS = [_k.LOG_V, _k.LOG_A]
+_END_ROWS = [_k.LOG_T, _k.LOG_V, _k.LOG_E, _k.LOG_X]  # what a run reports of its last step
+
+
 def _merge_lap(p, s, k: int, j: int, before: np.ndarray, lap_steps: int, boundary: np.ndarray, k_stop: int,
                cyc_t, cyc_v, into: np.ndarray | None, whole: bool) -> tuple[np.ndarray, int]:
     """Finish a lap whose state at step k, phase j of the lap, equals that of the lap before at
@@ -686,9 +705,10 @@ def _merge_lap(p, s, k: int, j: int, before: np.ndarray, lap_steps: int, boundar
     the lap before, shifted in time, energy and distance.
 
     If the run ends in that rest (``_replay_lap``'s stop rules; whole: as there), returns (its
-    log up to the stop, the stop code) with s at the stop; else (the rest's log, written into
-    ``into`` when given, SEGMENT_END) with s at the end of the lap: the lap before's end state
-    (v, I, a_del), so the lap boundaries repeat.
+    log up to the stop, the stop code) with s at the stop; else (the rest's log, SEGMENT_END)
+    with s at the end of the lap: the lap before's end state (v, I, a_del), so the lap
+    boundaries repeat. The rest is written into ``into`` when given (a run whose trace does not
+    keep it: only the rows the replays read, see _shifted), else it is a copy.
     """
     replay, code = _replay_lap(p, s, k, before, k_stop, cyc_t, cyc_v, first=j, end=lap_steps, whole=whole,
                                run_steps=True)
@@ -776,16 +796,21 @@ def _shifted(p, s, k: int, lap: np.ndarray, first: int, end: int, *, start: int 
     """Lap's columns start .. end-1 (start: first unless given) of the lap replayed from its column
     first at step k from the state s: times (k + c - first) h (t_k = k * h, as the kernel),
     energy and distance shifted to s's (lap differences: exact, Sterbenz, or one rounding).
-    A copy, or written into ``into``."""
+    A copy; or written into ``into``, only the rows a replay and the run's end read
+    (_REPLAYED_ROWS: a merged lap's rest that no trace keeps; 0.3 ms a design less to copy),
+    the others left as they are."""
     start = first if start is None else start
     if into is None:
         log = lap[:, start:end].copy()
     else:
         log = into
-        log[...] = lap[:, start:end]
-    log[_k.LOG_T] = (k + np.arange(start - first, end - first)) * p[_k.H]
-    log[_k.LOG_E] = s[_k.E] + (lap[_k.LOG_E, start:end] - lap[_k.LOG_E, first])
-    log[_k.LOG_X] = s[_k.X] + (lap[_k.LOG_X, start:end] - lap[_k.LOG_X, first])
+        log[_REPLAYED_ROWS] = lap[_REPLAYED_ROWS, start:end]
+    steps = np.arange(start - first, end - first)
+    steps += k
+    np.multiply(steps, p[_k.H], out=log[_k.LOG_T])
+    for row, origin in ((_k.LOG_E, s[_k.E]), (_k.LOG_X, s[_k.X])):  # (in place: no temporaries)
+        np.subtract(lap[row, start:end], lap[row, first], out=log[row])
+        log[row] += origin
     return log
 
 

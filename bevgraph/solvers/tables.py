@@ -103,11 +103,18 @@ class MotorMap:
         """Largest peak torque [N*m]."""
         return float(self.peak_torque.max())
 
+    @functools.cached_property
+    def _tables_digest(self) -> bytes:
+        """SHA-256 of the tables (read-only arrays: hashed once, not at every cache key)."""
+        h = hashlib.sha256()
+        for arr in (self.peak_speed, self.peak_torque, self.map_speed, self.map_torque, self.efficiency):
+            h.update(arr.tobytes())
+        return h.digest()
+
     def fingerprint(self) -> str:
         h = hashlib.sha256(self.name.encode())
         h.update(repr(sorted(self.specs.items())).encode())
-        for arr in (self.peak_speed, self.peak_torque, self.map_speed, self.map_torque, self.efficiency):
-            h.update(arr.tobytes())
+        h.update(self._tables_digest)
         return h.hexdigest()
 
     def __repr__(self) -> str:
@@ -149,11 +156,16 @@ class DriveCycle:
         """Length of one lap [m] (trapezoidal)."""
         return float(np.trapezoid(self.speed, self.time))
 
-    def fingerprint(self) -> str:
+    @functools.cached_property
+    def _fingerprint(self) -> str:
         h = hashlib.sha256(self.name.encode())
         h.update(self.time.tobytes())
         h.update(self.speed.tobytes())
         return h.hexdigest()
+
+    def fingerprint(self) -> str:
+        """SHA-256 of the name and the (read-only) arrays, hashed once."""
+        return self._fingerprint
 
     def __repr__(self) -> str:
         return f"DriveCycle({self.name!r}, {self.period:g} s, {self.distance / 1000:.4g} km)"

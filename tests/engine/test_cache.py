@@ -339,6 +339,45 @@ def test_cache_key_depends_on_profile_and_version():
     assert base == cache_key("reach", "1", "legacy", {"m": 1.0 + 0.0})
 
 
+def test_cache_key_of_tables_and_vehicles_follows_their_content():
+    """Motor maps, cycles and vehicles hash their content once (read-only / frozen); a key still
+    changes with every value that defines them, and equal content gives the same key."""
+    from dataclasses import replace
+
+    from bevgraph.solvers.tables import DriveCycle, MotorMap
+    m = bevgraph.load(None, "corrected", cache=False)
+    given = m.value("traction_motor")
+    motor = MotorMap(given.name, given.peak_speed, given.peak_torque, given.map_speed, given.map_torque,
+                     given.efficiency, dict(given.specs))
+    key = cache_key("run", "1", "corrected", {"motor": motor})
+    assert key == cache_key("run", "1", "corrected", {"motor": motor})
+    table = motor.efficiency.copy()
+    table[3, 4] = np.nextafter(table[3, 4], 1.0)
+    changed = MotorMap(motor.name, motor.peak_speed, motor.peak_torque, motor.map_speed, motor.map_torque,
+                       table, dict(motor.specs))
+    assert cache_key("run", "1", "corrected", {"motor": changed}) != key
+    motor.specs["pair_cost"] += 1.0  # the specs are a plain dict: hashed every time
+    assert cache_key("run", "1", "corrected", {"motor": motor}) != key
+    cycle = DriveCycle("c", np.array([0.0, 1.0, 2.0]), np.array([0.0, 1.0, 0.0]))
+    other = DriveCycle("c", np.array([0.0, 1.0, 2.0]), np.array([0.0, 1.0 + 1e-15, 0.0]))
+    assert cache_key("run", "1", "corrected", {"c": cycle}) != cache_key("run", "1", "corrected", {"c": other})
+    vehicle = m.value("corrected_plant")
+    same = replace(vehicle)
+    assert cache_key("run", "1", "corrected", {"v": vehicle}) == cache_key("run", "1", "corrected", {"v": same})
+    for name, value in (("mass", np.nextafter(vehicle.mass, 2e4)), ("front_driven", not vehicle.front_driven),
+                        ("road_load", None)):
+        assert (cache_key("run", "1", "corrected", {"v": replace(vehicle, **{name: value})})
+                != cache_key("run", "1", "corrected", {"v": vehicle})), name
+
+
+def test_an_entry_is_written_after_its_folder_was_removed(tmp_path):
+    cache = ResultCache(tmp_path)
+    cache.put(KEY, 1.0)
+    shutil.rmtree(tmp_path / KEY[:2])  # the cache cleared by hand while a sweep runs
+    cache.put(KEY[:2] + "f" * 62, 2.0)
+    assert ResultCache(tmp_path).get(KEY[:2] + "f" * 62) == (True, 2.0)
+
+
 def test_corrupt_cache_entry_is_recomputed(toy, tmp_path):
     g = Graph(toy, "legacy")
     Session(g, ResultCache(tmp_path)).raw("reach")
