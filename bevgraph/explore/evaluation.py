@@ -11,6 +11,7 @@ worker uses one on its machine.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import tempfile
@@ -267,4 +268,6 @@ def evaluator_for(job: Job) -> DesignEvaluator:
 def evaluate_batch(job: Job, batch: list[tuple[int, dict[str, Any]]]) -> list[dict[str, Any]]:
     """Worker entry point: the rows of a batch of designs, in the batch's order."""
     evaluator = evaluator_for(job)
-    return [evaluator.evaluate(index, values) for index, values in batch]
+    cache = evaluator.model.session.cache
+    with cache.writes_deferred() if cache is not None else contextlib.nullcontext():
+        return [evaluator.evaluate(index, values) for index, values in batch]

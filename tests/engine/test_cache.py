@@ -378,6 +378,22 @@ def test_an_entry_is_written_after_its_folder_was_removed(tmp_path):
     assert ResultCache(tmp_path).get(KEY[:2] + "f" * 62) == (True, 2.0)
 
 
+def test_deferred_writes_reach_the_disk_at_the_end_of_the_block(tmp_path):
+    cache = ResultCache(tmp_path)
+    with pytest.raises(KeyboardInterrupt):
+        with cache.writes_deferred():
+            cache.put(KEY, 1.0)
+            with cache.writes_deferred():  # nested: the outer block writes
+                cache.put(OTHER, 2.0)
+            assert cache.get(OTHER) == (True, 2.0)  # in memory at once
+            assert not list(tmp_path.rglob("*.npz"))
+            raise KeyboardInterrupt  # a batch cut short keeps what it computed
+    assert ResultCache(tmp_path).get(KEY) == (True, 1.0)
+    assert ResultCache(tmp_path).get(OTHER) == (True, 2.0)
+    cache.put(KEY[:2] + "e" * 62, 3.0)  # after the block: at once
+    assert ResultCache(tmp_path).get(KEY[:2] + "e" * 62) == (True, 3.0)
+
+
 def test_corrupt_cache_entry_is_recomputed(toy, tmp_path):
     g = Graph(toy, "legacy")
     Session(g, ResultCache(tmp_path)).raw("reach")
