@@ -67,8 +67,8 @@ simulated again (the stop step and the interpolated end located on the shifted l
 run would not end within it (then it is simulated). A legacy car whose PI driver winds up for
 good (too slow for the cycle: the accelerator then stays down, and the steps repeat a cycle) is
 replayed from there, step by step and exactly (``_replay_flat_out``); a run whose state does
-not repeat otherwise is simulated in full. Corrected runs accept the repeat to 1e-6,
-and merge a lap into the one before as soon as their states (v, I, a_del) agree to 1e-6 at the
+not repeat otherwise is simulated in full. Corrected runs accept the repeat to 1e-5,
+and merge a lap into the one before as soon as their states (v, I, a_del) agree to 1e-5 at the
 same point of the lap: the rest of the lap is the rest of the one before, shifted
 (``_merge_lap``). A range run's trace is its first lap (what figures read); the kernel keeps
 the run's largest speed error itself, and the laps after the first are logged into two reused
@@ -110,9 +110,11 @@ _CHUNK = 1 << 14  # steps per kernel call where no lap structure is needed
 _REPEAT_TOL = 1e-11  # relative match of (v, I, a_del) at consecutive lap boundaries (legacy)
 # Corrected (lap repeat and lap merge): many cars never repeat to 1e-11 (arrival and traction
 # switches flip a rounding's worth, laps alternate at ~1e-9) and ran three to thirty laps for
-# it; at 1e-6, with the merge, every design of the study's sweep is done within three laps
-# (1.5 on average) and its ranges moved by at most 0.003 % (the solver's tolerance is 0.01 %).
-_REPEAT_TOL_CORRECTED = 1e-6
+# it. With the merge at 1e-5 every design of the study's sweep is done within three laps (1.41
+# on average); its ranges are within 2.1e-7 of those at 1e-6 (1.50 laps) and the errors against
+# a 0.005 s step are the same (docs/performance.md; the solver's tolerance is 1e-4). 1e-4 would
+# move profit by up to 1.7e-5, two more designs above 1e-4 of the 0.005 s reference.
+_REPEAT_TOL_CORRECTED = 1e-5
 _STOP_REASONS = {_k.BATTERY_EMPTY: "battery", _k.STOP_TIME: "stop_time", _k.SPEED_REACHED: "speed_reached",
                  _k.REPEATS: "repeats"}
 _STEP_LIMIT = -1

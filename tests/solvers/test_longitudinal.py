@@ -170,7 +170,7 @@ def test_wound_up_legacy_run_replayed_flat_out_exactly(motors, us06, battery_kwh
 ])
 def test_last_lap_replay_matches_simulation(motors, us06, monkeypatch, legacy, motor, kwargs):
     """The last lap replayed from the repeated lap's log = the last lap simulated again (to
-    rounding in legacy; corrected laps are merged and repeat to 1e-6, which moves a lap by far
+    rounding in legacy; corrected laps are merged and repeat to 1e-5, which moves a lap by far
     less)."""
     veh = design(legacy=legacy, **kwargs)
     run = (lambda: legacy_range_run(veh, motors[motor], us06, 0.05)) if legacy else \
@@ -328,13 +328,13 @@ def test_car_that_cannot_overcome_the_road_load_stays_at_rest(motors, us06):
 def test_lap_jump_stops_in_a_lap_whose_energy_peaks_above_its_end(motors, us06):
     """With regeneration a lap's energy peaks above its end value (the cycle ends braking). The
     jump keeps every jumped lap's peak below the useful energy, and the laps after it are
-    replayed until one ends the run: the range of the run that simulates every lap (to 1e-9).
-    The jump used to bound only the lap boundaries and went past the lap the battery ran out in
-    (+0.22 % here)."""
+    replayed until one ends the run: the range of the run that simulates every lap (to 1e-7:
+    the merge, at 1e-5, moves it by 2e-9). The jump used to bound only the lap boundaries and
+    went past the lap the battery ran out in (+0.22 % here)."""
     veh = dataclasses.replace(design(legacy=False, battery_kwh=26.0), regen_fraction=0.8)
     jumped, every = (range_run(veh, motors["A"], us06, periodic=periodic) for periodic in (True, False))
     assert jumped.laps_skipped > 0 and jumped.laps_replayed == 1
-    assert jumped.range == pytest.approx(every.range, rel=1e-9)
+    assert jumped.range == pytest.approx(every.range, rel=1e-7)
     assert jumped.near_miss == pytest.approx(every.near_miss, rel=1e-6)
 
 
@@ -380,8 +380,8 @@ def test_corrected_car_reaches_and_holds_its_cutoff(motors, us06):
 
 @pytest.mark.parametrize("kwargs", [{}, dict(battery_kwh=5.0), dict(configuration="FWD1", drive_ratio=8.0, battery_kwh=75.0)])
 def test_corrected_lap_merge_matches_every_lap_simulated(motors, us06, kwargs):
-    """A lap finished as the lap before once their states agree (1e-6) at the same point, then
-    laps jumped on a 1e-6 repeat: the range of the run that simulates every lap, to 1e-5 (the
+    """A lap finished as the lap before once their states agree (1e-5) at the same point, then
+    laps jumped on a 1e-5 repeat: the range of the run that simulates every lap, to 1e-5 (the
     solver's tolerance is 1e-4). 5 kWh: the battery runs out in the merged rest of lap 2."""
     veh = design(legacy=False, **kwargs)
     merged = range_run(veh, motors["A"], us06)
@@ -404,7 +404,7 @@ def test_corrected_final_design(motors, us06):
     assert tr.speed[-2] < 100 / 3.6 <= tr.speed[-1] and tr.time[-2] < acc.accel_0_100 <= tr.time[-1]
     rng = range_run(veh, motors["A"], us06)
     full = range_run(veh, motors["A"], us06, periodic=False)
-    assert rng.laps_skipped > 0 and rng.range == pytest.approx(full.range, rel=1e-9)
+    assert rng.laps_skipped > 0 and rng.range == pytest.approx(full.range, rel=1e-7)  # merged at 1e-5: 4e-9
     assert rng.range / 1000 == pytest.approx(162.6, rel=1e-3)
 
 

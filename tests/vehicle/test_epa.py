@@ -154,10 +154,11 @@ def test_without_the_new_losses_the_corrected_final_design_is_unchanged():
     and profit before issue 13 (the default road-load curve is exactly the study's road load).
     Pinned after issue 14 mended the corrected launch (the road load's constant term acts at
     rest) and the cut-off arrival; before, they were 162.615835 km and 2.0246921013e9 USD
-    (3e-7 and 1e-5 away)."""
+    (3e-7 and 1e-5 away). The lap merge's tolerance, 1e-6 then 1e-5 (issue 14), moved them by
+    4e-9 and 1e-9."""
     m = bevgraph.load(cache=False).set(regen_fraction=0, auxiliary_power="0 W", battery_efficiency=1)
     assert m.value("range") == pytest.approx(162.6157926, rel=1e-8)
-    assert m.value("profit") == pytest.approx(2.0246723096e9, rel=1e-9)
+    assert m.value("profit") == pytest.approx(2.0246723096e9, rel=3e-9)
     with_losses = bevgraph.load(cache=False)
     assert with_losses.value("range") == pytest.approx(194.39, abs=0.01)  # docs/model.md
 

@@ -146,6 +146,7 @@ def test_range_near_miss_flags_a_range_that_can_jump():
     assert 0.05 < m.value("range_near_miss") < 0.2
     assert 40.0 < run.range - run.near_miss_distance < 80.0  # [m]
     full = sim.range_run(m.value("corrected_plant"), m.value("traction_motor"), m.value("cycle"), periodic=False)
-    assert full.near_miss == pytest.approx(run.near_miss, rel=1e-3)
+    # [J] of 103 MJ: merged at 1e-5, the lap's energy there differs from the one simulated by 0.2 J
+    assert full.near_miss == pytest.approx(run.near_miss, abs=1.0)
     assert full.near_miss_distance == pytest.approx(run.near_miss_distance, abs=1.0)
     assert bevgraph.load(cache=False).value("range_near_miss") == pytest.approx(91.2, rel=1e-2)
