@@ -679,6 +679,23 @@ def replay_flat_out(p, cyc_t, cyc_v, s, k, k_stop, n_max, cycle):
 
 
 @njit(**_JIT)
+def shift_into(p, s, k, lap, first, end, into):
+    """A replayed lap's steps in one pass (longitudinal._shifted, the rest of a merged lap):
+    into[:, c - first] for lap's columns c = first .. end - 1 replayed from column first at
+    step k from the state s. Writes the rows a replay reads: v and a as logged, t = (k + c -
+    first) h, E and x shifted to s's (lap differences, as replay_lap); the others are left."""
+    h, e_start, x_start = p[H], s[E], s[X]
+    e_first, x_first = lap[LOG_E, first], lap[LOG_X, first]
+    for j in range(end - first):
+        c = first + j
+        into[LOG_V, j] = lap[LOG_V, c]
+        into[LOG_A, j] = lap[LOG_A, c]
+        into[LOG_T, j] = (k + j) * h
+        into[LOG_E, j] = e_start + (lap[LOG_E, c] - e_first)
+        into[LOG_X, j] = x_start + (lap[LOG_X, c] - x_first)
+
+
+@njit(**_JIT)
 def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, end, lap_energy, lap_distance, run_steps):
     """Where a run that repeats a lap ends within it: the steps k, k + 1 ... of the run are those
     of lap from column first to end - 1 (end: the lap's length; the array may be wider),

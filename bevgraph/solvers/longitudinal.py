@@ -694,9 +694,6 @@ def _replay_flat_out(p, s, k: int, log: np.ndarray, k_stop: int, budget: int, cy
     return end[:, None]
 
 
-# the log rows a replayed lap's steps are read for (kernel replay_lap, _replay_lap and the
-# run's end, _END_ROWS), besides the time, energy and distance that _shifted computes
-_REPLAYED_ROWS = [_k.LOG_V, _k.LOG_A]
 _END_ROWS = [_k.LOG_T, _k.LOG_V, _k.LOG_E, _k.LOG_X]  # what a run reports of its last step
 
 
@@ -798,21 +795,17 @@ def _shifted(p, s, k: int, lap: np.ndarray, first: int, end: int, *, start: int 
     """Lap's columns start .. end-1 (start: first unless given) of the lap replayed from its column
     first at step k from the state s: times (k + c - first) h (t_k = k * h, as the kernel),
     energy and distance shifted to s's (lap differences: exact, Sterbenz, or one rounding).
-    A copy; or written into ``into``, only the rows a replay and the run's end read
-    (_REPLAYED_ROWS: a merged lap's rest that no trace keeps; 0.3 ms a design less to copy),
-    the others left as they are."""
+    A copy; or written into ``into`` (start = first), only the rows a replay and the run's end
+    read (a merged lap's rest that no trace keeps: the kernel's shift_into, in one pass; the
+    others are left as they are). 0.40 -> 0.05 ms a design."""
+    if into is not None:
+        _k.shift_into(p, s, np.int64(k), lap, np.int64(first), np.int64(end), into)
+        return into
     start = first if start is None else start
-    if into is None:
-        log = lap[:, start:end].copy()
-    else:
-        log = into
-        log[_REPLAYED_ROWS] = lap[_REPLAYED_ROWS, start:end]
-    steps = np.arange(start - first, end - first)
-    steps += k
-    np.multiply(steps, p[_k.H], out=log[_k.LOG_T])
-    for row, origin in ((_k.LOG_E, s[_k.E]), (_k.LOG_X, s[_k.X])):  # (in place: no temporaries)
-        np.subtract(lap[row, start:end], lap[row, first], out=log[row])
-        log[row] += origin
+    log = lap[:, start:end].copy()
+    log[_k.LOG_T] = (k + np.arange(start - first, end - first)) * p[_k.H]
+    log[_k.LOG_E] = s[_k.E] + (lap[_k.LOG_E, start:end] - lap[_k.LOG_E, first])
+    log[_k.LOG_X] = s[_k.X] + (lap[_k.LOG_X, start:end] - lap[_k.LOG_X, first])
     return log
 
 
