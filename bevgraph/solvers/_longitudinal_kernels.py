@@ -56,7 +56,8 @@ SCALE_MAP_SPEED, SCALE_MAP_TORQUE, MAP_EVEN = range(3)
  STAGE_V_MAX, DV_PREV, CYCLE_PREV, NEAR_MISS, NEAR_MISS_X, E_RISING, N_STATE) = range(30)
 
 # ---- log rows (one column per major step)
-# (LOG_DX, LOG_DE: the step's increments of x and E, x_{k+1} = x_k + dx_k)
+# (LOG_DX, LOG_DE: the step's increments of x and E, x_{k+1} = x_k + dx_k, logged only where the
+# flat-out replay reads them, p[WATCH_WINDUP]: elsewhere those rows are left as they are)
 (LOG_T, LOG_V, LOG_A, LOG_OMEGA, LOG_TORQUE, LOG_ETA, LOG_POWER, LOG_E, LOG_X, LOG_I, LOG_DX, LOG_DE,
  N_LOG) = range(13)
 
@@ -845,7 +846,9 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
                 flat_o, stages_o, hint_o, u_o, switched_o, dv_o, ref_o)
             log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v_o, a_o
             log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega_o, torque_o, eta_o
-            log[LOG_POWER, j], log[LOG_DX, j], log[LOG_DE, j] = power_o, dx_n, de_n
+            log[LOG_POWER, j] = power_o
+            if windup:  # (only the flat-out replay reads the increments: 1 % of a step)
+                log[LOG_DX, j], log[LOG_DE, j] = dx_n, de_n
             if locate_windup:
                 # (at t + h, the step's end as the locator reads it too; the next major step's
                 # time (k + 1) h can be an ulp off that)
