@@ -95,8 +95,9 @@ def beams(draw, max_loads=8):
     s2 = draw(st.floats(0.6, 1.0)) * length
     stations = [s1, s2] + [draw(st.floats(0.0, 1.0)) * length for _ in range(3)]
     pos = st.one_of(st.sampled_from(stations), st.floats(0.0, 1.0).map(lambda r: r * length))
-    loads = draw(st.lists(st.tuples(st.floats(-5000.0, 0.0), pos), max_size=max_loads))
-    w = draw(st.floats(-600.0, 0.0))
+    # (no subnormal forces: a 5e-324 N/m load's error bound underflows to 0 while its moment does not)
+    loads = draw(st.lists(st.tuples(st.floats(-5000.0, 0.0, allow_subnormal=False), pos), max_size=max_loads))
+    w = draw(st.floats(-600.0, 0.0, allow_subnormal=False))
     a, b = sorted(draw(st.floats(0.0, 1.0)) * length for _ in range(2))
     span = draw(st.sampled_from([(0.0, length), (a, b)]))
     return loads, (s1, s2), length, w, span
