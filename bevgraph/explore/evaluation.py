@@ -167,6 +167,7 @@ class DesignEvaluator:
         self.model = model
         self.skip_infeasible = skip_infeasible
         self.identity = identity
+        self._identity_digest: str | None = None
         outputs = model.outputs()
         self.outputs = outputs
         self.cheap = [n for n in outputs if not model.graph.needs_expensive(n)]
@@ -187,8 +188,11 @@ class DesignEvaluator:
         cache = self.model.session.cache
         if self.identity is None or cache is None:
             return None
+        if self._identity_digest is None:  # (the model file's text: hashed once, not at every row)
+            self._identity_digest = cache_key("explore-identity", ROW_VERSION, self.model.profile,
+                                              {"identity": self.identity})
         return cache_key("explore-row", f"{ROW_VERSION}:{self.model.session.code_version}", self.model.profile,
-                         {"identity": self.identity, "skip": self.skip_infeasible, "values": values})
+                         {"identity": self._identity_digest, "skip": self.skip_infeasible, "values": values})
 
     def evaluate(self, index: int, values: dict[str, Any]) -> dict[str, Any]:
         key = self._row_key(values)
