@@ -94,6 +94,21 @@ def test_killed_sweep_resumes_to_the_same_table(legacy_table, tmp_path, cli, mon
     assert out.read_bytes() == legacy_table.read_bytes()
 
 
+def test_a_second_sweep_reads_the_rows_of_the_first(legacy_table, tmp_path, cli, monkeypatch):
+    """The workers write each batch's rows to the result cache at the batch's end; a second
+    sweep of the same designs (another file) is lookups only, the same table."""
+    monkeypatch.setenv("BEVGRAPH_CACHE_DIR", str(tmp_path / "cache"))
+    for name in ("first.csv", "second.csv"):
+        code, _, err = cli("sweep", "--model", SWEEP, *GRID, "--out", tmp_path / name, "--workers", 2)
+        assert code == 0, err
+    assert (tmp_path / "second.csv").read_bytes() == legacy_table.read_bytes()
+    from bevgraph.explore import evaluation
+    monkeypatch.setattr(evaluation.DesignEvaluator, "_evaluate", lambda *a: pytest.fail("a row was computed"))
+    code, _, err = cli("sweep", "--model", SWEEP, *GRID, "--out", tmp_path / "third.csv", "--workers", 1)
+    assert code == 0, err
+    assert (tmp_path / "third.csv").read_bytes() == legacy_table.read_bytes()
+
+
 def test_sigterm_stops_a_sweep_cleanly(tmp_path, monkeypatch):
     monkeypatch.setenv("BEVGRAPH_CACHE_DIR", str(tmp_path / "cache"))
     out = tmp_path / "stopped.csv"
