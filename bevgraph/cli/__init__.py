@@ -8,9 +8,27 @@ from __future__ import annotations
 import os
 import sys
 
-import click
 
-from ..engine.errors import BevgraphError, NodeEvaluationError
+def _import_pint_without_dask() -> None:
+    """pint imports dask.base when dask is installed (the explore extra has it): 0.13 s of every
+    command, for quantities of dask arrays, which no command makes. The program (not the
+    library, whose users may hold such quantities) imports pint with dask hidden from its look
+    (a None in sys.modules is "not installed" to find_spec), and dask is there again at once
+    after, for --scheduler. Then pint's dask support is off in this process only."""
+    if "pint" in sys.modules or "dask" in sys.modules:
+        return
+    sys.modules["dask"] = None  # type: ignore[assignment]
+    try:
+        import pint  # noqa: F401
+    finally:
+        del sys.modules["dask"]
+
+
+_import_pint_without_dask()
+
+import click  # noqa: E402
+
+from ..engine.errors import BevgraphError, NodeEvaluationError  # noqa: E402
 
 
 class UserError(click.ClickException):

@@ -6,23 +6,12 @@ floats and arrays (OpenMDAO style), so no pint arithmetic runs inside the physic
 from __future__ import annotations
 
 import re
-import sys
 from functools import lru_cache
 from typing import Iterable
 
-# pint imports dask.base when dask is installed (the explore extra has it), 0.13 s of every
-# command, for quantities of dask arrays, which bevgraph never makes: it is hidden from pint's
-# look (a None in sys.modules is "not installed" to find_spec) and there again at once after.
-_HIDE_DASK = "dask" not in sys.modules
-if _HIDE_DASK:
-    sys.modules["dask"] = None  # type: ignore[assignment]
-try:
-    import pint
-finally:
-    if _HIDE_DASK:
-        del sys.modules["dask"]
+import pint
 
-from .errors import UnitError  # noqa: E402
+from .errors import UnitError
 
 def _registry() -> pint.UnitRegistry:
     try:  # pint's own definition cache: start-up 30 ms instead of 180 ms

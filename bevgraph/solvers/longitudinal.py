@@ -196,9 +196,12 @@ class Vehicle:
 
     @functools.cached_property
     def _fingerprint(self) -> str:
-        # repr of a float round-trips it exactly: equal texts are equal vehicles
-        values = tuple(getattr(self, f.name) for f in fields(self))
-        return hashlib.sha256(f"Vehicle{values!r}".encode()).hexdigest()
+        h = hashlib.sha256(b"Vehicle")
+        for f in fields(self):  # each field's exact bits (a road load may be a tuple or an array)
+            value = getattr(self, f.name)
+            arr = np.asarray(math.nan if value is None else value, dtype=float)
+            h.update(f"{f.name}{'-' if value is None else ''}{arr.shape};".encode() + arr.tobytes())
+        return h.hexdigest()
 
     def fingerprint(self) -> str:
         """SHA-256 of the fields (a frozen vehicle: hashed once, not at every cache key)."""

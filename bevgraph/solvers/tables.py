@@ -108,7 +108,7 @@ class MotorMap:
         """SHA-256 of the tables (read-only arrays: hashed once, not at every cache key)."""
         h = hashlib.sha256()
         for arr in (self.peak_speed, self.peak_torque, self.map_speed, self.map_torque, self.efficiency):
-            h.update(arr.tobytes())
+            h.update(f"{arr.shape};".encode() + arr.tobytes())  # (shapes: a 2 x 3 map is no 3 x 2 one)
         return h.digest()
 
     def fingerprint(self) -> str:
@@ -159,7 +159,7 @@ class DriveCycle:
     @functools.cached_property
     def _fingerprint(self) -> str:
         h = hashlib.sha256(self.name.encode())
-        h.update(self.time.tobytes())
+        h.update(f"{self.time.shape};".encode() + self.time.tobytes())
         h.update(self.speed.tobytes())
         return h.hexdigest()
 

@@ -162,3 +162,18 @@ def test_nodes_by_role(cli):
     assert nodes["rail_stress_margin"]["role"] == "margin" and nodes["rail_stress_margin"]["check"] == "rail_stress_ok"
     assert nodes["gravity"]["role"] == "parameter" and nodes["cg_b"]["role"] == "intermediate"
     assert nodes["range"]["role"] == "performance"
+
+
+def test_the_program_imports_pint_without_dask_the_library_with_it():
+    """pint imports dask.base when dask is installed (0.13 s of every command): the program
+    hides it while pint loads (dask imports as usual afterwards, for --scheduler); the library
+    keeps pint's dask support for its users' quantities of dask arrays."""
+    import subprocess
+    import sys
+    program = ("import sys, bevgraph.cli; assert 'dask' not in sys.modules, 'dask imported';"
+               "import pint.compat; assert not pint.compat.HAS_DASK; import dask.base; print('ok')")
+    library = ("import bevgraph; bevgraph.load(None, 'corrected', cache=False);"
+               "import pint.compat; assert pint.compat.HAS_DASK; print('ok')")
+    for code in (program, library):
+        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr

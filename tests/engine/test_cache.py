@@ -364,10 +364,18 @@ def test_cache_key_of_tables_and_vehicles_follows_their_content():
     vehicle = m.value("corrected_plant")
     same = replace(vehicle)
     assert cache_key("run", "1", "corrected", {"v": vehicle}) == cache_key("run", "1", "corrected", {"v": same})
+    loads = (120.0, 0.5, 0.4)
     for name, value in (("mass", np.nextafter(vehicle.mass, 2e4)), ("front_driven", not vehicle.front_driven),
-                        ("road_load", None)):
+                        ("road_load", None), ("road_load", np.array(loads) + [0.0, 0.0, 1e-12])):
+        base = replace(vehicle, road_load=np.array(loads)) if isinstance(value, np.ndarray) else vehicle
         assert (cache_key("run", "1", "corrected", {"v": replace(vehicle, **{name: value})})
-                != cache_key("run", "1", "corrected", {"v": vehicle})), name
+                != cache_key("run", "1", "corrected", {"v": base})), name
+    # a map's breakpoints split another way (the same numbers, 2 x 3 against 3 x 2) is another map
+    grid = dict(peak_speed=np.array([0.0, 1.0]), peak_torque=np.array([1.0, 1.0]), efficiency=np.full((2, 3), 0.9))
+    wide = MotorMap("m", map_speed=np.array([0.0, 1.0, 2.0]), map_torque=np.array([3.0, 4.0]), **grid)
+    grid["efficiency"] = np.full((3, 2), 0.9)
+    tall = MotorMap("m", map_speed=np.array([0.0, 1.0]), map_torque=np.array([2.0, 3.0, 4.0]), **grid)
+    assert cache_key("run", "1", "c", {"m": wide}) != cache_key("run", "1", "c", {"m": tall})
 
 
 def test_an_entry_is_written_after_its_folder_was_removed(tmp_path):

@@ -30,13 +30,3 @@ def test_spellings_of_a_quantity():
     with pytest.raises(UnitError):
         parse_quantity("forty", "kWh")
 
-
-def test_pint_does_not_import_dask_but_dask_still_imports():
-    """pint would import dask.base when it is installed (0.13 s of every command): the registry
-    hides it while pint loads, and dask imports as usual afterwards (the Dask executor)."""
-    import subprocess
-    import sys
-    code = ("import sys, bevgraph.cli; assert 'dask' not in sys.modules, 'dask imported';"
-            "import pint.compat; assert not pint.compat.HAS_DASK; import dask.base; print('ok')")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr
