@@ -192,6 +192,9 @@ class Vehicle:
         if not (math.isfinite(self.auxiliary_power) and self.auxiliary_power >= 0.0):
             raise SimulationError(f"Vehicle.auxiliary_power must be finite and >= 0, got {self.auxiliary_power!r}")
         if self.road_load is not None:
+            # a tuple of floats: a frozen vehicle holds no array that could change under its
+            # cached fingerprint
+            object.__setattr__(self, "road_load", tuple(float(f) for f in self.road_load))
             check_road_load(*self.road_load)
 
     @functools.cached_property

@@ -370,6 +370,10 @@ def test_cache_key_of_tables_and_vehicles_follows_their_content():
         base = replace(vehicle, road_load=np.array(loads)) if isinstance(value, np.ndarray) else vehicle
         assert (cache_key("run", "1", "corrected", {"v": replace(vehicle, **{name: value})})
                 != cache_key("run", "1", "corrected", {"v": base})), name
+    given = np.array(loads)
+    held = replace(vehicle, road_load=given)
+    given[0] += 1.0  # the caller's array changes; the frozen vehicle (and its cached key) does not
+    assert held.road_load == loads
     # a map's breakpoints split another way (the same numbers, 2 x 3 against 3 x 2) is another map
     grid = dict(peak_speed=np.array([0.0, 1.0]), peak_torque=np.array([1.0, 1.0]), efficiency=np.full((2, 3), 0.9))
     wide = MotorMap("m", map_speed=np.array([0.0, 1.0, 2.0]), map_torque=np.array([3.0, 4.0]), **grid)

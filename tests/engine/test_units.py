@@ -29,4 +29,3 @@ def test_spellings_of_a_quantity():
     assert parse_quantity("40kWh", "kWh") == parse_quantity("40 kWh", "kWh") == parse_quantity("40000 Wh", "kWh") == 40.0
     with pytest.raises(UnitError):
         parse_quantity("forty", "kWh")
-
