@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-CLI = [sys.executable, "-c", "import sys; from bevgraph.cli import main; main(sys.argv[1:])"]
+CLI = [sys.executable, "-c", "from bevgraph.cli import run; run()"]
 GOALS = {"first run": 10.0, "cold": 2.0}  # [s] wall
 
 

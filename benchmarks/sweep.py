@@ -25,7 +25,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 MODEL = str(ROOT / "models" / "aue881_sweep.toml")
-CLI = [sys.executable, "-c", "import sys; from bevgraph.cli import main; main(sys.argv[1:])"]
+CLI = [sys.executable, "-c", "from bevgraph.cli import run; run()"]
 GOALS = {"legacy": 15.0, "corrected": 10.0}  # [s] wall, 2 cores, cold result cache (issue 14)
 
 

@@ -5,8 +5,10 @@ computation); set ``BEVGRAPH_DEBUG=1`` to see a traceback.
 """
 from __future__ import annotations
 
+import atexit
 import os
 import sys
+import threading
 
 
 def _import_pint_without_dask() -> None:
@@ -99,3 +101,37 @@ def main(argv: list[str] | None = None) -> None:
     except BrokenPipeError:  # the reader (e.g. `| head`) has gone: stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         sys.exit(0)
+
+
+def run() -> None:
+    """The installed ``bevgraph`` command: :func:`main`, then a quick exit.
+
+    Tearing the interpreter down after a command (freeing numba's loaded kernels, pint's
+    registry, scipy's modules) took 0.2 s of every command, after its work was done. So this
+    does what an exit does that anyone could notice (the atexit handlers, flushing stdout and
+    stderr) and leaves with ``os._exit``. If a thread other than the main one is still at
+    work, the normal exit waits for it. Tests and library callers use :func:`main`, which
+    exits as usual.
+    """
+    try:
+        main()
+        status = 0
+    except SystemExit as exc:
+        status = exc.code
+    others = [t for t in threading.enumerate() if t is not threading.main_thread() and not t.daemon]
+    if others or not hasattr(atexit, "_run_exitfuncs"):
+        sys.exit(status)
+    if status is None:
+        code = 0
+    elif isinstance(status, int):
+        code = status
+    else:  # as sys.exit("message") does
+        print(status, file=sys.stderr)
+        code = 1
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a reader that has gone, a closed stream: nothing to flush to
+            pass
+    os._exit(code)

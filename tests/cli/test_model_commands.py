@@ -177,3 +177,23 @@ def test_the_program_imports_pint_without_dask_the_library_with_it():
     for code in (program, library):
         done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
         assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr
+
+
+def test_the_installed_command_exits_quickly_as_an_exit_would():
+    """``bevgraph`` (``bevgraph.cli.run``) leaves with os._exit after main() (the interpreter's
+    teardown took 0.2 s of every command): the atexit handlers still run, what they and the
+    command wrote arrives in full (stdout to a pipe is buffered), and the exit codes are main()'s."""
+    import os
+    import subprocess
+    import sys
+    buffered = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    entry = ("import atexit, sys; from bevgraph.cli import run;"
+             "atexit.register(lambda: (sys.stdout.write('atexit ran'), sys.stderr.write('atexit ran'))); run()")
+    listed = subprocess.run([sys.executable, "-c", entry, "nodes", "--format", "json"], capture_output=True,
+                            text=True, timeout=120, env=buffered)
+    assert listed.returncode == 0 and listed.stderr == "atexit ran" and listed.stdout.endswith("]\natexit ran")
+    assert len(json.loads(listed.stdout.removesuffix("atexit ran"))) > 200  # the whole listing
+    bad = subprocess.run([sys.executable, "-c", entry, "eval", "--set", "battery_capacity=-3kWh"],
+                         capture_output=True, text=True, timeout=120, env=buffered)
+    assert bad.returncode == 2 and bad.stdout == "atexit ran"
+    assert bad.stderr == "bevgraph: error: battery_capacity: -3 kWh is out of range (1 .. 500 kWh)\natexit ran"
