@@ -24,6 +24,31 @@ from .recorder import open_recorder
 
 MAX_BATCH = 32  # designs per batch, at most
 BATCHES_PER_WORKER = 16  # enough batches to balance the load at the end and show progress
+TAPER = 2  # the last batches hold at most 1 / (TAPER * workers) of the designs still to place
+
+
+def pack_batches(groups: list[list], workers: int) -> list[list]:
+    """Batches of whole groups (in order), about n / (workers * BATCHES_PER_WORKER) designs each
+    (at most MAX_BATCH; a bigger group is split into batches of that size), tapering at the
+    end: a batch opened with m designs left holds at most m / (TAPER * workers), down to one
+    group. With equal batches to the end, the workers finished up to a batch apart (a corrected
+    sweep's 32 designs: 0.25 s of one worker alone)."""
+    n = sum(len(g) for g in groups)
+    workers = max(workers, 1)
+    target = max(1, min(MAX_BATCH, math.ceil(n / (workers * BATCHES_PER_WORKER))))
+    batches: list[list] = []
+    room, left = 0, n  # room: designs the open (last) batch may still take; left: designs not yet placed
+    for group in groups:
+        if len(group) <= room:
+            batches[-1].extend(group)
+            room -= len(group)
+            left -= len(group)
+            continue
+        for piece in (group[i:i + target] for i in range(0, len(group), target)):
+            size = min(target, max(1, math.ceil(left / (TAPER * workers))))
+            batches.append(list(piece))
+            room, left = max(0, size - len(piece)), left - len(piece)
+    return batches
 
 
 def sharing_groups(model: Model, axes: list[Axis]) -> tuple[list[str], list[str]]:
@@ -40,7 +65,7 @@ def sharing_groups(model: Model, axes: list[Axis]) -> tuple[list[str], list[str]
 
 def plan_batches(model: Model, axes: list[Axis], todo: list[tuple[int, dict[str, Any]]],
                  workers: int) -> list[list[tuple[int, dict[str, Any]]]]:
-    """Batches of whole sharing groups, in grid order, about n / (workers * BATCHES_PER_WORKER) designs each."""
+    """Batches of whole sharing groups, in grid order (see pack_batches)."""
     key, inner = sharing_groups(model, axes)
     position = {a.name: {v: i for i, v in enumerate(a.values)} for a in axes}
 
@@ -54,16 +79,7 @@ def plan_batches(model: Model, axes: list[Axis], todo: list[tuple[int, dict[str,
             groups[-1].append(design)
         else:
             groups.append([design])
-    target = max(1, min(MAX_BATCH, math.ceil(len(todo) / (max(workers, 1) * BATCHES_PER_WORKER))))
-    batches: list[list] = []
-    for group in groups:
-        if len(group) > target:  # a big group: split it; the disk cache still shares
-            batches.extend(group[i:i + target] for i in range(0, len(group), target))
-        elif batches and len(batches[-1]) + len(group) <= target:
-            batches[-1].extend(group)
-        else:
-            batches.append(list(group))
-    return batches
+    return pack_batches(groups, workers)
 
 
 @dataclass

@@ -40,7 +40,7 @@ from .evaluation import DesignEvaluator, Job
 from .progress import Progress
 from .recorder import CsvRecorder
 from .sensitivity import numeric_outputs
-from .sweep import BATCHES_PER_WORKER, MAX_BATCH
+from .sweep import pack_batches
 
 FAMILIES = {"normal": ("MEAN", "SD"), "uniform": ("LO", "HI"), "triangular": ("LO", "MODE", "HI"),
             "lognormal": ("MEAN", "SD")}
@@ -207,8 +207,7 @@ def evaluate_samples(task: SampleJob, batch: list[tuple[int, dict[str, Any]]]) -
 
 
 def _batches(todo: list, workers: int) -> list[list]:
-    size = max(1, min(MAX_BATCH, math.ceil(len(todo) / (max(workers, 1) * BATCHES_PER_WORKER))))
-    return [todo[i:i + size] for i in range(0, len(todo), size)]
+    return pack_batches([[sample] for sample in todo], workers)
 
 
 # ---------------------------------------------------------------- the run

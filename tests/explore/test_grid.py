@@ -1,6 +1,8 @@
 """Design spaces: --grid values, [sweep] tables, batching by shared sub-results, the sweep cache."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -123,3 +125,18 @@ def test_sweep_cache_keeps_quick_results_off_disk(tmp_path):
     cache.put("c" * 64, {"row": 1.0})  # cost unknown (a result row): written
     assert sorted(p.parent.name for p in tmp_path.glob("*/*.npz")) == ["bb", "cc"]
     assert cache.get("a" * 64)[0]  # still in memory
+
+
+def test_batches_taper_so_the_workers_finish_together(corrected):
+    """Equal batches to the end left one worker alone for up to a batch (0.25 s of a corrected
+    sweep); the last batches hold at most 1 / (TAPER * workers) of the designs still to place."""
+    axes = grid.build_axes(corrected)
+    batches = sweep.plan_batches(corrected, axes, list(grid.designs(axes)), workers=2)
+    sizes = [len(b) for b in batches]
+    assert sorted(i for batch in batches for i, _ in batch) == list(range(1800))
+    assert sizes[0] == sweep.MAX_BATCH and sizes[-1] == 1 and max(sizes) <= sweep.MAX_BATCH
+    left = 1800
+    for size in sizes:
+        assert size <= max(1, math.ceil(left / (sweep.TAPER * 2)))
+        left -= size
+    assert sizes[-8:] == sorted(sizes[-8:], reverse=True)
