@@ -74,6 +74,9 @@ _B10, _B21, _B30, _B31, _B32 = 1.0 / 2.0, 3.0 / 4.0, 2.0 / 9.0, 1.0 / 3.0, 4.0 /
 _JIT = dict(cache=True, error_model="numpy", _nrt=False)
 _REGIME_PASSES = 8  # bound on the regime updates of the instant load transfer
 _EVENT_ITERATIONS = 60  # regula falsi iterations locating a switch (cut-off arrival, windup)
+# Indices that cannot be negative index as unsigned (_at(i)): with a signed index numba adds a
+# negative-index wraparound (a compare and a select) to every access, 8 % of a corrected step.
+_at = np.uint64
 AUTO_WINDUP = -1  # evaluate's windup: the integrator stops by the pedal command
 # (an int constant reaches a call as a literal type, and each literal compiles _step, and the plant
 # inlined in it, once more: ~1.5 s each. Calls pass np.int64(...) or int64 variables.)
@@ -82,9 +85,9 @@ AUTO_WINDUP = -1  # evaluate's windup: the integrator stops by the pedal command
 @njit(**_JIT)
 def _walk(bp, x, i):
     """Index i with bp[i] <= x < bp[i+1], for bp[0] < x < bp[-1], walking from the index i."""
-    while bp[i] > x:
+    while bp[_at(i)] > x:
         i -= 1
-    while bp[i + 1] <= x:
+    while bp[_at(i + 1)] <= x:
         i += 1
     return i
 
@@ -120,7 +123,8 @@ def _locate_near(bp, x, hint):
     if not x < bp[n - 1]:
         return n - 2, 1.0
     i = _walk(bp, x, hint)
-    return i, _per_unit(x - bp[i], bp[i + 1] - bp[i])
+    lo = bp[_at(i)]
+    return i, _per_unit(x - lo, bp[_at(i + 1)] - lo)
 
 
 @njit(**_JIT)
@@ -200,10 +204,11 @@ def cycle_speed(p, cyc_t, cyc_v, t, lap_start):
     if not tau < cyc_t[n - 1]:
         return cyc_v[n - 1]
     j = _bracket(cyc_t, tau, p[CYCLE_SCALE])
-    if cyc_t[j] == tau:
-        return cyc_v[j]
-    slope = _per_unit(cyc_v[j + 1] - cyc_v[j], cyc_t[j + 1] - cyc_t[j])
-    return slope * (tau - cyc_t[j]) + cyc_v[j]
+    j0, j1 = _at(j), _at(j + 1)
+    if cyc_t[j0] == tau:
+        return cyc_v[j0]
+    slope = _per_unit(cyc_v[j1] - cyc_v[j0], cyc_t[j1] - cyc_t[j0])
+    return slope * (tau - cyc_t[j0]) + cyc_v[j0]
 
 
 @njit(**_JIT)
@@ -221,7 +226,8 @@ def _peak_torque_near(motor, omega, omega_max, hint):
     if omega >= peak_w[peak_w.size - 1]:
         return peak_t[peak_t.size - 1], hint
     i, f = _locate_near(peak_w, omega, hint)
-    return (peak_t[i + 1] - peak_t[i]) * f + peak_t[i], i
+    lo = peak_t[_at(i)]
+    return (peak_t[_at(i + 1)] - lo) * f + lo, i
 
 
 # (inlined: its call, with the motor tuple flattened into some forty arguments, cost 6 % of a
@@ -236,8 +242,9 @@ def efficiency(motor, torque, omega):
     else:
         i, fi = _locate(map_t, torque, scales[SCALE_MAP_TORQUE])
         j, fj = _locate(map_w, omega, scales[SCALE_MAP_SPEED])
-    lo = (table[i + 1, j] - table[i, j]) * fi + table[i, j]
-    hi = (table[i + 1, j + 1] - table[i, j + 1]) * fi + table[i, j + 1]
+    i0, i1, j0, j1 = _at(i), _at(i + 1), _at(j), _at(j + 1)
+    lo = (table[i1, j0] - table[i0, j0]) * fi + table[i0, j0]
+    hi = (table[i1, j1] - table[i0, j1]) * fi + table[i0, j1]
     return (hi - lo) * fj + lo
 
 
@@ -249,7 +256,8 @@ def _reference(p, cyc_t, cyc_v, tau):
     if tau < cyc_t[0]:
         return cyc_v[0]
     i, f = _locate(cyc_t, tau, p[CYCLE_SCALE])
-    return (cyc_v[i + 1] - cyc_v[i]) * f + cyc_v[i]
+    lo = cyc_v[_at(i)]
+    return (cyc_v[_at(i + 1)] - lo) * f + lo
 
 
 @njit(**_JIT)
@@ -688,7 +696,7 @@ def shift_into(p, s, k, lap, first, end, into):
     h, e_start, x_start = p[H], s[E], s[X]
     e_first, x_first = lap[LOG_E, first], lap[LOG_X, first]
     for j in range(end - first):
-        c = first + j
+        c = _at(first + j)
         into[LOG_V, j] = lap[LOG_V, c]
         into[LOG_A, j] = lap[LOG_A, c]
         into[LOG_T, j] = (k + j) * h
@@ -726,9 +734,9 @@ def replay_lap(p, cyc_t, cyc_v, s, k, k_stop, lap, first, end, lap_energy, lap_d
         c = first + j
         m = k + j
         t = m * h
-        e = s[E] + (lap[LOG_E, c] - lap[LOG_E, first])
-        x = s[X] + (lap[LOG_X, c] - lap[LOG_X, first])
-        v = lap[LOG_V, c]
+        e = s[E] + (lap[LOG_E, _at(c)] - lap[LOG_E, first])
+        x = s[X] + (lap[LOG_X, _at(c)] - lap[LOG_X, first])
+        v = lap[LOG_V, _at(c)]
         if scan_error:
             worst = max(worst, abs(v - cycle_speed(p, cyc_t, cyc_v, t, math.nan)))
         if watch_near:
@@ -827,8 +835,8 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
             v0, i0, x0, e0 = s[V], s[I], s[X], s[E]
             a_del = s[A_DEL]
             # (ref's logged v is the state v too: the corrected state is clamped to 0 .. v_cut)
-            if (merge and 1 <= j < ref.shape[1] and same(v0, ref[LOG_V, j], merge_tol)
-                    and same(i0, ref[LOG_I, j], merge_tol) and same(a_del, ref[LOG_A, j - 1], merge_tol)):
+            if (merge and 1 <= j < ref.shape[1] and same(v0, ref[LOG_V, _at(j)], merge_tol)
+                    and same(i0, ref[LOG_I, _at(j)], merge_tol) and same(a_del, ref[LOG_A, _at(j - 1)], merge_tol)):
                 return j, MERGES
             # ode3 to t_{k+1}, computed up front (discarded if the run ends at step k); the Unit
             # Delay keeps a_{k-1} through the minor stages (L §2)
@@ -844,11 +852,12 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
             v1, i1, x1, e1 = v_n, i_n, x0 + dx_n, e0 + de_n
             flat_out, v_stages, hint, u0, switched, dv, v_ref = (
                 flat_o, stages_o, hint_o, u_o, switched_o, dv_o, ref_o)
-            log[LOG_T, j], log[LOG_V, j], log[LOG_A, j] = t, v_o, a_o
-            log[LOG_OMEGA, j], log[LOG_TORQUE, j], log[LOG_ETA, j] = omega_o, torque_o, eta_o
-            log[LOG_POWER, j] = power_o
+            c = _at(j)
+            log[LOG_T, c], log[LOG_V, c], log[LOG_A, c] = t, v_o, a_o
+            log[LOG_OMEGA, c], log[LOG_TORQUE, c], log[LOG_ETA, c] = omega_o, torque_o, eta_o
+            log[LOG_POWER, c] = power_o
             if windup:  # (only the flat-out replay reads the increments: 1 % of a step)
-                log[LOG_DX, j], log[LOG_DE, j] = dx_n, de_n
+                log[LOG_DX, c], log[LOG_DE, c] = dx_n, de_n
             if locate_windup:
                 # (at t + h, the step's end as the locator reads it too; the next major step's
                 # time (k + 1) h can be an ulp off that)
@@ -876,8 +885,9 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
                     t_s, v_s, i_s = t + length, p[V_CUT] if arrival else v_n, i_n
                     length, held, mode = h - length, locator[2], locator[3]
                 continue
-        v, a = log[LOG_V, j], log[LOG_A, j]
-        log[LOG_E, j], log[LOG_X, j], log[LOG_I, j] = e0, x0, i0
+        c = _at(j)
+        v, a = log[LOG_V, c], log[LOG_A, c]
+        log[LOG_E, c], log[LOG_X, c], log[LOG_I, c] = e0, x0, i0
         s[STAGE_V_MAX] = max(s[STAGE_V_MAX], v_stages)
         # discrete updates: running maximum, first major step at/above the mark (L §5), how far
         # the car is off its cycle
