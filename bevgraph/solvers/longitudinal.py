@@ -528,7 +528,7 @@ def _stop_step(stop_time: float, time_step: float) -> int:
     return int(math.ceil(stop_time / time_step - 1e-9))
 
 
-def _initial_state() -> np.ndarray:
+def _at_rest() -> np.ndarray:
     s = np.zeros(_k.N_STATE)
     s[_k.T_MARK] = s[_k.T_MARK_INTERP] = math.nan
     s[_k.LAST_V] = s[_k.LAST_I] = s[_k.LAST_A] = math.nan  # nothing seen yet
@@ -536,7 +536,16 @@ def _initial_state() -> np.ndarray:
     s[_k.SEEN_POWER] = 1.0
     s[_k.DV_PREV] = s[_k.CYCLE_PREV] = math.nan  # no step before the first
     s[_k.NEAR_MISS], s[_k.NEAR_MISS_X] = math.inf, math.nan
+    s.setflags(write=False)
     return s
+
+
+_AT_REST = _at_rest()
+
+
+def _initial_state() -> np.ndarray:
+    """A run's state vector at rest (a copy: the top speed's root takes some twenty)."""
+    return _AT_REST.copy()
 
 
 @dataclass
