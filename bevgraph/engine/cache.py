@@ -118,12 +118,15 @@ def _is_package_dataclass(value: Any) -> bool:
 def encode_entry(key: str, value: Any) -> dict[str, np.ndarray]:
     """The npz members of an entry: the JSON document (with the key) and the value's arrays."""
     arrays: list[np.ndarray] = []
+    refs: dict[int, str] = {}  # an array held in several places is stored once (and comes back shared)
 
     def array_ref(arr: np.ndarray) -> str:
         if arr.dtype.hasobject:
             raise Unencodable("an array of Python objects")
-        arrays.append(arr)
-        return f"a{len(arrays) - 1}"
+        if id(arr) not in refs:
+            arrays.append(arr)
+            refs[id(arr)] = f"a{len(arrays) - 1}"
+        return refs[id(arr)]
 
     def enc(v: Any) -> Any:
         if v is None or type(v) in (bool, int, str):

@@ -1,7 +1,7 @@
 """The design figures: what an engineer looks at to review one design (matplotlib, Agg).
 
 Each figure is a function of one design's graph values (a :class:`~bevgraph.engine.model.Model`):
-it reads the cached results of the runs (``max_run``, ``range_run``, ``rail_beam``,
+it reads the cached results of the runs (``max_run``, ``range_trace``, ``rail_beam``,
 ``skidpad_run`` ...) and never simulates again. ``FIGURES`` maps the names users type
 (``bevgraph figure NAME``) to them; :func:`render` draws one to SVG or PNG bytes.
 
@@ -160,11 +160,10 @@ def draw_acceleration(m: Model, fig) -> None:
 
 def draw_drive_cycle(m: Model, fig) -> None:
     """One lap of the range run: target and actual speed, torque per motor, battery energy."""
-    run, cycle = m.value("range_run"), m.value("cycle")
-    tr = run.trace
+    run, tr, cycle = m.value("range_run"), m.value("range_trace"), m.value("cycle")
     if tr.time.size == 0 or tr.time[-1] < cycle.period * 0.999:
         raise FigureError("drive-cycle: the range run ended before one lap of the cycle "
-                          f"({run.stop_reason} at {run.stop_time:.4g} s)")
+                          f"({run.stop_reason} at {tr.time[-1] if tr.time.size else 0.0:.4g} s)")
     lap = _first_lap(tr, cycle.period)
     t = tr.time[lap]
     target = np.interp(t, cycle.time, cycle.speed)
@@ -201,7 +200,7 @@ def draw_drive_cycle(m: Model, fig) -> None:
 
 def draw_motor_map(m: Model, fig) -> None:
     """Efficiency map, peak and continuous torque curves, drive-cycle operating points, RMS point."""
-    motor, run, cycle = m.value("motor_map"), m.value("range_run"), m.value("cycle")
+    motor, tr, cycle = m.value("motor_map"), m.value("range_trace"), m.value("cycle")
     fraction = m.value("continuous_torque_fraction")
     rpm = 60 / (2 * math.pi)
     ax = fig.subplots()
@@ -223,9 +222,9 @@ def draw_motor_map(m: Model, fig) -> None:
     ax.plot(peak_w, motor.peak_torque, color="black", lw=1.8, label="peak torque", zorder=3)
     ax.plot(peak_w, fraction * motor.peak_torque, color="black", lw=1.2, ls="--",
             label=f"continuous torque ({fraction:.0%} of peak)")
-    if run.trace.time.size:
-        lap = _first_lap(run.trace, cycle.period)
-        speed, torque = run.trace.motor_speed[lap] * rpm, run.trace.motor_torque[lap]
+    if tr.time.size:
+        lap = _first_lap(tr, cycle.period)
+        speed, torque = tr.motor_speed[lap] * rpm, tr.motor_torque[lap]
         driving = torque >= 0
         ax.plot(speed[driving], torque[driving], ".", ms=1.6, color=COLOURS["mark"], alpha=0.35,
                 rasterized=True)  # tens of thousands of points

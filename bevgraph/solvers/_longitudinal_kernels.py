@@ -30,12 +30,16 @@ from numba import njit
  V_CUT, KP, KI, V_REF, V_MARK, V_STOP, E_USEFUL, USE_DRIVER, USE_CYCLE, CORRECTED, BATTERY_STOP,
  F0, F1, BRAKE_TOTAL, BRAKE_DRIVEN_SHARE, REGEN_FRACTION, REGEN_GAIN, MOTORS_PER_AXLE, AUX_POWER,
  BATTERY_EFFICIENCY, STOP_ON_REPEAT, CYCLE_SCALE, MERGE_TOL, WATCH_WINDUP, CYCLE_DISTANCE,
- FZ1_STATIC, FZ2_STATIC, LOAD_TRANSFER, CYCLE_PERIOD_INV, CYCLE_UNIT_STEPS, N_PARAMS) = range(50)
+ FZ1_STATIC, FZ2_STATIC, LOAD_TRANSFER, CYCLE_PERIOD_INV, CYCLE_UNIT_STEPS, LOG_OUTPUTS, RMS_STEPS,
+ N_PARAMS) = range(52)
 # (FZ*_STATIC: normal_loads(p, 0.0); LOAD_TRANSFER: M_H / WHEELBASE [kg], the load moved per unit
 # acceleration: the corrected plant's constants, set with the rest of p; CYCLE_PERIOD_INV:
 # 1 / the cycle's period where that is a whole number of seconds, else 0: see _cycle_time;
 # CYCLE_UNIT_STEPS: 1.0 where the cycle's times are 1 s apart, exactly: then the driver's
-# reference is cycle_speed's value to the bit, see run_segment)
+# reference is cycle_speed's value to the bit, see run_segment; LOG_OUTPUTS: 1.0 where the log
+# rows omega, T, eta and P are written (a trace that is kept), 0.0 where only the rows a run reads
+# itself are (t, v, a, E, x, I: a range run whose trace nobody reads, 4 % of a sweep); RMS_STEPS:
+# the last major step of the lap whose RMS torque and speed the run sums, -1 for none)
 
 # ---- the motor tuple: (peak speeds, peak torques, map speeds, map torques, efficiency table,
 # scales), scales[SCALE_*] = (N-1) / span of the map's breakpoint grids (see _locate; the
@@ -50,10 +54,13 @@ SCALE_MAP_SPEED, SCALE_MAP_TORQUE, MAP_EVEN = range(3)
 # the largest speed of any stage; DV_PREV, CYCLE_PREV: dv/dt and the cycle's speed at the
 # previous major step, NaN where that step was not simulated; NEAR_MISS, NEAR_MISS_X: the
 # corrected range runs' closest approach of E to the useful energy at an earlier peak and its x,
-# E_RISING whether E rose into the previous step: see _near_miss)
+# E_RISING whether E rose into the previous step: see _near_miss; TORQUE_SQUARES, SPEED_SQUARES:
+# the trapezoid sums of T^2 and omega^2 over the major steps 0 .. p[RMS_STEPS] (half weight at
+# both ends), RMS_STEP the last step summed, -1 before the first)
 (V, I, X, E, A_DEL, V_MAX, T_MARK, T_MARK_INTERP, V_PREV, X_PREV, E_PREV, X_END, T_END,
  LAST_V, LAST_I, LAST_A, SEEN_V, SEEN_I, SEEN_A, SEEN_POWER, SEEN_STEPS, PERIOD, SPEED_ERROR,
- STAGE_V_MAX, DV_PREV, CYCLE_PREV, NEAR_MISS, NEAR_MISS_X, E_RISING, N_STATE) = range(30)
+ STAGE_V_MAX, DV_PREV, CYCLE_PREV, NEAR_MISS, NEAR_MISS_X, E_RISING, TORQUE_SQUARES, SPEED_SQUARES,
+ RMS_STEP, N_STATE) = range(33)
 
 # ---- log rows (one column per major step)
 # (LOG_DX, LOG_DE: the step's increments of x and E, x_{k+1} = x_k + dx_k, logged only where the
@@ -807,6 +814,8 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
     # cycle's times are 1 s apart that is np.interp's arithmetic (legacy's error keeps its rounding)
     error_from_driver = corrected or p[CYCLE_UNIT_STEPS] != 0.0
     watch_near = corrected and p[BATTERY_STOP] != 0.0
+    log_outputs = p[LOG_OUTPUTS] != 0.0
+    rms_steps = p[RMS_STEPS]
     hint = np.int64(0)
     lap_start = next_lap = -math.inf  # set at the first step
     # (locate_windup: the reference speed at the step's end, which the windup switch's test
@@ -854,8 +863,14 @@ def run_segment(p, motor, cyc_t, cyc_v, s, k_first, n_steps, k_stop, log, ref):
                 flat_o, stages_o, hint_o, u_o, switched_o, dv_o, ref_o)
             c = _at(j)
             log[LOG_T, c], log[LOG_V, c], log[LOG_A, c] = t, v_o, a_o
-            log[LOG_OMEGA, c], log[LOG_TORQUE, c], log[LOG_ETA, c] = omega_o, torque_o, eta_o
-            log[LOG_POWER, c] = power_o
+            if log_outputs:
+                log[LOG_OMEGA, c], log[LOG_TORQUE, c], log[LOG_ETA, c] = omega_o, torque_o, eta_o
+                log[LOG_POWER, c] = power_o
+            if k <= rms_steps:  # the RMS lap's trapezoid sums (C 12), as the steps are logged
+                w = 0.5 if (k == 0 or k == rms_steps) else 1.0
+                s[TORQUE_SQUARES] += w * (torque_o * torque_o)
+                s[SPEED_SQUARES] += w * (omega_o * omega_o)
+                s[RMS_STEP] = k
             if windup:  # (only the flat-out replay reads the increments: 1 % of a step)
                 log[LOG_DX, c], log[LOG_DE, c] = dx_n, de_n
             if locate_windup:

@@ -33,7 +33,8 @@ Corrected profile (C 8-12)
     never reached.
 
     ``range_run(vehicle, motor, cycle) -> RangeRun``: distance at which the useful energy is
-    used, interpolated between steps.
+    used, interpolated between steps (``trace=False``: no trace, what a sweep needs);
+    ``range_lap(vehicle, motor, cycle) -> Trace``: its first lap's trace alone.
 
     ``cycle_run(vehicle, motor, cycle, time_step) -> CycleRun``: one lap from rest with no
     battery stop (the EPA tests): the net energy the cells gave up, per distance.
@@ -99,7 +100,7 @@ from bevgraph.solvers import _longitudinal_kernels as _k
 __all__ = [
     "Vehicle", "Trace", "MaxRun", "AccelRun", "RangeRun", "CycleRun", "SlopeRun", "TopSpeed", "SlopeCheck",
     "TorqueCheck", "SimulationError", "legacy_max_run", "legacy_range_run", "legacy_slope_run",
-    "top_speed", "accel_run", "range_run", "cycle_run", "slope_check", "continuous_torque_check",
+    "top_speed", "accel_run", "range_run", "range_lap", "cycle_run", "slope_check", "continuous_torque_check",
     "cutoff_speed", "check_road_load", "CORRECTED_TIME_STEP", "MAX_STEPS",
 ]
 
@@ -277,6 +278,17 @@ class Trace:
                 _k.LOG_POWER, _k.LOG_E, _k.LOG_X)
         return cls(*(np.ascontiguousarray(log[r]) for r in rows))
 
+    @classmethod
+    def empty(cls) -> "Trace":
+        """A trace of no steps (a run that keeps none): one empty array in every field, so a
+        result holding it is small in the disk cache too (one array, stored once)."""
+        return _NO_TRACE
+
+
+_NO_STEPS = np.empty(0)
+_NO_STEPS.setflags(write=False)
+_NO_TRACE = Trace(*(_NO_STEPS,) * len(fields(Trace)))
+
 
 @dataclass(frozen=True, eq=False)
 class _Run:
@@ -330,11 +342,14 @@ class RangeRun(_Run):
     used came to the useful energy at an earlier peak, before a regeneration dip, and where.
     Where near_miss is within the integration's error (about 1e-5 of the useful energy), the
     range could as well be near_miss_distance: the range jumps there as the design changes.
-    The trace holds the first lap from rest and the step at its end (what the figures and the
-    continuous-torque check read), not the whole run.
+    The trace holds the first lap from rest and the step at its end (what the figures read),
+    not the whole run; none (an empty trace) for ``trace=False`` (see ``range_run``).
+    rms_torque [N*m], rms_speed [rad/s] (corrected): the first lap's RMS motor torque and speed
+    (the trapezoid rule on its major steps, the continuous-torque check's), nan when the run
+    ended within that lap; time_step [s]: the run's step.
     """
 
-    UNITS: ClassVar[dict[str, str]] = {'range': 'm', 'energy_used': 'J', 'energy_per_km': 'Wh/km', 'lap_energy': 'J', 'lap_distance': 'm', 'end_time': 's', 'speed_error': 'm/s', 'end_speed': 'm/s', 'near_miss': 'J', 'near_miss_distance': 'm'}  # of the fields, for people (explain)
+    UNITS: ClassVar[dict[str, str]] = {'range': 'm', 'energy_used': 'J', 'energy_per_km': 'Wh/km', 'lap_energy': 'J', 'lap_distance': 'm', 'end_time': 's', 'speed_error': 'm/s', 'end_speed': 'm/s', 'near_miss': 'J', 'near_miss_distance': 'm', 'rms_torque': 'N*m', 'rms_speed': 'rad/s', 'time_step': 's'}  # of the fields, for people (explain)
 
     range: float
     energy_used: float
@@ -350,6 +365,9 @@ class RangeRun(_Run):
     steps_flat_out: int = 0
     near_miss: float = math.inf
     near_miss_distance: float = math.nan
+    rms_torque: float = math.nan
+    rms_speed: float = math.nan
+    time_step: float = math.nan
 
 
 @dataclass(frozen=True, eq=False)
@@ -417,7 +435,6 @@ class TorqueCheck:
 
     UNITS: ClassVar[dict[str, str]] = {'rms_torque': 'N*m', 'rms_speed': 'rad/s', 'torque_limit': 'N*m', 'margin': 'N*m'}  # of the fields, for people (explain)
 
-    trace: Trace
     rms_torque: float
     rms_speed: float
     torque_limit: float
@@ -498,6 +515,7 @@ def _params(vehicle: Vehicle, motor: MotorMap, time_step: float, *, grade: float
     p[_k.USE_DRIVER], p[_k.USE_CYCLE] = float(driver), float(cycle)
     p[_k.CORRECTED] = float(corrected)
     p[_k.BATTERY_STOP] = float(battery_stop)
+    p[_k.LOG_OUTPUTS], p[_k.RMS_STEPS] = 1.0, -1.0  # every row logged, no RMS lap summed
     # (the kernels' Python originals where Python calls them once: compiling them for that took
     # a first run 0.3 s)
     p[_k.FZ1_STATIC], p[_k.FZ2_STATIC] = _k.normal_loads.py_func(p, 0.0)
@@ -536,6 +554,7 @@ def _at_rest() -> np.ndarray:
     s[_k.SEEN_POWER] = 1.0
     s[_k.DV_PREV] = s[_k.CYCLE_PREV] = math.nan  # no step before the first
     s[_k.NEAR_MISS], s[_k.NEAR_MISS_X] = math.inf, math.nan
+    s[_k.RMS_STEP] = -1.0  # no step of the RMS lap summed yet
     s.setflags(write=False)
     return s
 
@@ -686,7 +705,8 @@ def _simulate(p, motor, cycle, k_stop: int, max_steps: int, lap_steps: int | Non
     out.end = np.full(_k.N_LOG, math.nan)  # (a merged lap's rest holds only these rows)
     out.end[_END_ROWS] = log[_END_ROWS, -1]
     out.speed_error = float(s[_k.SPEED_ERROR]) if cycle is not None else math.nan
-    out.trace = Trace.from_log(np.concatenate(head, axis=1) if keep is None else kept[:, :n_kept])
+    out.trace = (Trace.from_log(np.concatenate(head, axis=1)) if keep is None
+                 else Trace.from_log(kept[:, :n_kept]) if n_kept else Trace.empty())
     return out
 
 
@@ -898,23 +918,51 @@ def _repeating_step(out: _Outcome, k_stop: int, e_useful: float) -> int | None:
     return k - period + (k_stop - k) % period
 
 
-def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate, full_trace) -> RangeRun:
+def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate, full_trace,
+           trace: bool = True) -> RangeRun:
     lap_steps = _lap_steps(cycle, time_step)
     first_lap = (lap_steps or math.ceil(cycle.period / time_step)) + 1  # and the step at its end
+    if p[_k.CORRECTED]:
+        p[_k.RMS_STEPS] = _rms_lap_end(cycle, time_step)
+    keep = None if full_trace else (first_lap if trace else 0)
+    p[_k.LOG_OUTPUTS] = float(keep != 0)
     out = _simulate(p, motor, cycle, _stop_step(stop_time, time_step), max_steps, lap_steps, jump=periodic,
-                    keep=None if full_trace else first_lap)
+                    keep=keep)
     if interpolate and out.code == _k.BATTERY_EMPTY:
         distance, end_time, energy = out.state[_k.X_END], out.state[_k.T_END], p[_k.E_USEFUL]
     else:
         distance, end_time, energy = out.end[_k.LOG_X], out.end[_k.LOG_T], out.end[_k.LOG_E]
     per_km = energy / 3.6 / distance if distance > 0 else math.inf  # J/m -> Wh/km
+    rms_torque, rms_speed = _lap_rms(p, out.state, cycle)
     return RangeRun(out.trace, out.stop_reason, range=float(distance), energy_used=float(energy),
                     energy_per_km=float(per_km), lap_energy=float(out.lap_energy),
                     lap_distance=float(out.lap_distance), laps_skipped=out.laps_skipped,
                     end_time=float(end_time), speed_error=out.speed_error, end_speed=float(out.end[_k.LOG_V]),
                     laps_replayed=out.laps_replayed, laps_merged=out.laps_merged,
                     steps_flat_out=out.steps_flat_out, near_miss=float(out.state[_k.NEAR_MISS]),
-                    near_miss_distance=float(out.state[_k.NEAR_MISS_X]))
+                    near_miss_distance=float(out.state[_k.NEAR_MISS_X]), rms_torque=rms_torque,
+                    rms_speed=rms_speed, time_step=float(time_step))
+
+
+def _rms_lap_end(cycle: DriveCycle, time_step: float) -> int:
+    """The last major step of the first lap from rest, as its RMS counts it: t_k = k h within
+    the period (to 1e-12 of it, as the lap of a trace: the figures' _first_lap)."""
+    bound = cycle.period * (1 + 1e-12)
+    k = math.floor(bound / time_step)
+    while (k + 1) * time_step <= bound:
+        k += 1
+    while k > 0 and k * time_step > bound:
+        k -= 1
+    return k
+
+
+def _lap_rms(p, state: np.ndarray, cycle: DriveCycle) -> tuple[float, float]:
+    """(RMS motor torque [N*m], RMS motor speed [rad/s]) of the lap the kernel summed (p[RMS_STEPS]):
+    the trapezoid rule on its major steps; nan where the run ended before the lap's end."""
+    if p[_k.RMS_STEPS] < 0 or state[_k.RMS_STEP] != p[_k.RMS_STEPS]:
+        return math.nan, math.nan
+    h, period = p[_k.H], cycle.period
+    return (math.sqrt(h * state[_k.TORQUE_SQUARES] / period), math.sqrt(h * state[_k.SPEED_SQUARES] / period))
 
 
 # ------------------------------------------------------------------ corrected profile
@@ -969,7 +1017,7 @@ def accel_run(vehicle: Vehicle, motor: MotorMap, time_step: float = CORRECTED_TI
     ``top_speed``, if the caller has it already.
     """
     if (top or top_speed(vehicle, motor)).speed <= KMH_100:
-        return AccelRun(Trace.from_log(np.empty((_k.N_LOG, 0))), "unreachable", accel_0_100=math.inf)
+        return AccelRun(Trace.empty(), "unreachable", accel_0_100=math.inf)
     p = _params(vehicle, motor, time_step, corrected=True, v_stop=KMH_100)
     out = _simulate(p, motor, None, _stop_step(stop_time, time_step), max_steps)
     t_mark = out.state[_k.T_MARK_INTERP]
@@ -978,13 +1026,26 @@ def accel_run(vehicle: Vehicle, motor: MotorMap, time_step: float = CORRECTED_TI
 
 def range_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: float = CORRECTED_TIME_STEP, *,
               stop_time: float = 5e7, periodic: bool = True, max_steps: int = MAX_STEPS,
-              full_trace: bool = False) -> RangeRun:
+              full_trace: bool = False, trace: bool = True) -> RangeRun:
     """Distance at which the useful energy is used over repeated laps (C 10), interpolated
     between major steps; corrected plant (PI driver with anti-windup, instant weight transfer,
-    cut-off as a speed limit). periodic, full_trace: as legacy_range_run."""
+    cut-off as a speed limit). periodic, full_trace: as legacy_range_run. trace False: no trace
+    is kept and the kernel logs only the rows the run reads itself (t, v, a, E, x, I), 4 % of a
+    sweep's time; ``range_lap`` gives the first lap's trace on its own. The first lap's RMS
+    torque and speed (the continuous-torque check's) are summed either way."""
     p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True)
     return _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate=True,
-                  full_trace=full_trace)
+                  full_trace=full_trace, trace=trace)
+
+
+def range_lap(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle,
+              time_step: float = CORRECTED_TIME_STEP, *, max_steps: int = MAX_STEPS) -> Trace:
+    """The trace ``range_run`` keeps (its first lap from rest and the step at its end, every
+    row), bit for bit, without the rest of the run: the same steps, stopped there."""
+    p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True)
+    lap_steps = _lap_steps(cycle, time_step)
+    last = lap_steps or math.ceil(cycle.period / time_step)
+    return _simulate(p, motor, cycle, last, max_steps, lap_steps, jump=False).trace
 
 
 def cycle_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: float = CORRECTED_TIME_STEP, *,
@@ -1025,32 +1086,26 @@ def slope_check(vehicle: Vehicle, motor: MotorMap, *, grade: float = 0.12, speed
                       required_torque=torque, torque_limit=limit, torque_margin=limit - torque)
 
 
-def _mean_square(y: np.ndarray, step: float, period: float) -> float:
-    """The integral of y^2 over a lap by the trapezoid rule, samples step [s] apart, over its
-    period [s] (np.trapezoid took 0.1 ms for a 30 000-step lap; np.dot would call BLAS, whose
-    threads spin on the cores a sweep's other workers need: a sweep ran 3x slower)."""
-    return step * (float(np.sum(y * y)) - 0.5 * (y[0] ** 2 + y[-1] ** 2)) / period
-
-
 def continuous_torque_check(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle,
                             time_step: float = CORRECTED_TIME_STEP, *,
                             continuous_fraction: float = 0.7, range_run: RangeRun | None = None) -> TorqueCheck:
     """RMS motor torque over one lap from rest (corrected driver, no battery stop) against
-    continuous_fraction x peak torque at the lap's RMS motor speed (C 12).
+    continuous_fraction x peak torque at the lap's RMS motor speed (C 12). The RMS is the
+    trapezoid rule on the lap's major steps, summed by the kernel as it runs them.
 
     range_run: a corrected range run of the same vehicle on the same cycle; its first lap is
-    this lap whenever the battery lasts it, so its trace is reused instead of a second run.
+    this lap whenever the battery lasts it, so its sums are reused instead of a second run.
     """
-    tr = range_run.trace if range_run is not None else None
-    if (tr is None or tr.time.size < 2 or tr.time[-1] < cycle.period
-            or not math.isclose(float(tr.time[1] - tr.time[0]), time_step, rel_tol=1e-9)):
-        p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True,
-                    battery_stop=False)
-        tr = _simulate(p, motor, cycle, _stop_step(cycle.period, time_step), MAX_STEPS).trace
-    # the first lap's steps (the times increase)
-    lap = slice(0, int(np.searchsorted(tr.time, cycle.period * (1 + 1e-12), side="right")))
-    torque, speed = tr.motor_torque[lap], tr.motor_speed[lap]
-    rms_torque = math.sqrt(_mean_square(torque, time_step, cycle.period))
-    rms_speed = math.sqrt(_mean_square(speed, time_step, cycle.period))
+    if (range_run is not None and math.isfinite(range_run.rms_torque)
+            and math.isclose(range_run.time_step, time_step, rel_tol=1e-12)):
+        rms_torque, rms_speed = range_run.rms_torque, range_run.rms_speed
+    else:
+        p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True, battery_stop=False)
+        p[_k.RMS_STEPS] = last = _rms_lap_end(cycle, time_step)
+        p[_k.LOG_OUTPUTS] = 0.0
+        out = _simulate(p, motor, cycle, last, MAX_STEPS, keep=0)
+        rms_torque, rms_speed = _lap_rms(p, out.state, cycle)
+        if math.isnan(rms_torque):
+            raise SimulationError(f"the continuous-torque lap did not finish ({out.stop_reason})")
     limit = continuous_fraction * _k.peak_torque(_motor_arrays(motor), rms_speed, motor.max_speed)
-    return TorqueCheck(tr, rms_torque=rms_torque, rms_speed=rms_speed, torque_limit=limit, margin=limit - rms_torque)
+    return TorqueCheck(rms_torque=rms_torque, rms_speed=rms_speed, torque_limit=limit, margin=limit - rms_torque)

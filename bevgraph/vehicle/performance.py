@@ -109,8 +109,23 @@ def range_run_legacy(longitudinal_plant, traction_motor, cycle, time_step):
       eq="PI driver with anti-windup on the repeated cycle, regeneration, distance when the useful energy is used")
 def range_run_corrected(corrected_plant, traction_motor, cycle, corrected_time_step):
     """Range run on the repeated drive cycle (corrected.md 10), with regenerative braking, the
-    auxiliary load and the battery's losses (issue 13)."""
-    return sim.range_run(corrected_plant, traction_motor, cycle, corrected_time_step)
+    auxiliary load and the battery's losses (issue 13). Without its trace (``range_trace`` has
+    it): a sweep never reads it, and logging it took 4 % of a sweep."""
+    return sim.range_run(corrected_plant, traction_motor, cycle, corrected_time_step, trace=False)
+
+
+@node(None, name="range_trace", profile="legacy", eq="the range run's first lap from rest")
+def range_trace_legacy(range_run):
+    """The range run's first lap from rest and the step at its end: what the figures draw."""
+    return range_run.trace
+
+
+@node(None, name="range_trace", profile="corrected", inputs={"corrected_time_step": "s"}, expensive=True,
+      eq="the range run's first lap from rest, every signal logged")
+def range_trace_corrected(corrected_plant, traction_motor, cycle, corrected_time_step):
+    """The range run's first lap from rest and the step at its end, bit for bit, simulated on
+    its own (the range run keeps no trace): what the figures draw."""
+    return sim.range_lap(corrected_plant, traction_motor, cycle, corrected_time_step)
 
 
 @node(None, name="slope_run", profile="legacy", inputs={"time_step": "s", "slope_speed": "m/s"}, expensive=True,

@@ -29,7 +29,7 @@ from bevgraph.explore.rail_sizing import SectionChoice
 KEY = "ab" + "0" * 62
 OTHER = "cd" + "1" * 62
 EPA = ("city_run", "highway_run")
-EXPENSIVE = {"corrected": ("max_run", "range_run", *EPA), "legacy": ("skidpad_run", "max_run", "range_run", "slope_run", *EPA)}
+EXPENSIVE = {"corrected": ("max_run", "range_run", "range_trace", *EPA), "legacy": ("skidpad_run", "max_run", "range_run", "slope_run", *EPA)}
 RESULT_TYPES = {"MaxRun", "AccelRun", "RangeRun", "SlopeRun", "TorqueCheck", "Trace", "SkidpadResult",
                 "CorrectedSkidpadResult", "TopSpeed", "SlopeCheck", "SectionChoice"}
 
@@ -429,3 +429,15 @@ def test_disk_cache_stays_within_its_budget(tmp_path):
     assert total <= 200_000 + 45_000  # pruned back under the budget (checked every tenth of it)
     hit, value = ResultCache(tmp_path).get(f"{19:064x}")  # the newest survive
     assert hit and value[0] == 19.0
+
+
+def test_an_array_held_twice_is_stored_once_and_comes_back_shared(tmp_path):
+    """A trace of no steps holds one empty array in every field: one member on disk, not nine."""
+    shared, other = np.arange(3.0), np.arange(3.0)
+    value = {"a": shared, "b": (shared, other)}
+    assert len(encode_entry(KEY, value)) == 3  # the document, shared, other
+    back = round_trip(value)
+    assert back["a"] is back["b"][0] and back["b"][1] is not back["a"]
+    assert_same(value, back)
+    from bevgraph.solvers.longitudinal import Trace
+    assert len(encode_entry(KEY, Trace.empty())) == 2

@@ -119,10 +119,11 @@ def test_graph_arrows_point_right(designs):
 
 
 def test_figures_read_the_runs_they_are_given(designs):
-    """A figure never simulates: with the runs already evaluated, drawing all of them computes
-    no expensive node again (the memo answers)."""
+    """A figure never simulates: with the runs already evaluated (the range run's first lap is
+    range_trace: the corrected range run keeps no trace), drawing all of them computes no
+    expensive node again (the memo answers)."""
     m = bevgraph.load(FINAL, profile="corrected", cache=False)
-    for run in ("max_run", "range_run"):
+    for run in ("max_run", "range_run", "range_trace"):
         m.value(run)
     misses = m.session.cache.misses
     for name in EXPECTED:

@@ -267,11 +267,22 @@ def test_slope_check_awd_split():
 
 
 def test_continuous_torque_check(motors, us06):
-    ok = continuous_torque_check(design(legacy=False), motors["A"], us06)
-    tr = ok.trace
-    assert tr.time[-1] == pytest.approx(600.0)
+    """The kernel's sums are the trapezoid rule on the lap's major steps (its own lap, or a range
+    run's first lap, the same steps): against numpy on the lap's trace, to rounding."""
+    veh = design(legacy=False)
+    ok = continuous_torque_check(veh, motors["A"], us06)
+    tr = lon.range_lap(veh, motors["A"], us06)
+    assert tr.time[-1] == pytest.approx(600.0) and tr.time.size == 30001
+    h = lon.CORRECTED_TIME_STEP
+    for rms, y in ((ok.rms_torque, tr.motor_torque), (ok.rms_speed, tr.motor_speed)):
+        assert rms == pytest.approx(np.sqrt(np.trapezoid(y * y, dx=h) / 600.0), rel=1e-12)
     assert ok.ok and ok.margin == pytest.approx(ok.torque_limit - ok.rms_torque)
-    assert ok.rms_torque == pytest.approx(np.sqrt(np.mean(tr.motor_torque**2)), rel=1e-3)
+    lean = range_run(veh, motors["A"], us06, trace=False)
+    assert lean.trace.time.size == 0 and lean.time_step == h
+    reused = continuous_torque_check(veh, motors["A"], us06, range_run=lean)
+    assert (reused.rms_torque, reused.rms_speed) == (ok.rms_torque, ok.rms_speed)
+    short = range_run(design(legacy=False, battery_kwh=1.0), motors["A"], us06, trace=False)
+    assert short.end_time < 600.0 and math.isnan(short.rms_torque)  # the battery ran out in the lap
     weak = continuous_torque_check(design("FWD1", drive_ratio=1.0, mass=1800.0, legacy=False), motors["B"], us06)
     assert not weak.ok and weak.margin < 0
 
@@ -523,3 +534,21 @@ def test_driver_reference_is_np_interp_where_times_are_1s_apart(us06):
         again = np.array([lon._k.cycle_speed(p, cycle.time, cycle.speed, tau, 0.0) for tau in taus])
         assert np.array_equal(again, exact)
         assert np.array_equal(driver, exact) == (spacing == 1.0)
+
+
+@pytest.mark.parametrize("kwargs", [{}, dict(configuration="FWD1", drive_ratio=10.0, battery_kwh=120.0),
+                                    dict(battery_kwh=1.0)])
+def test_range_run_without_its_trace_is_the_same_run(motors, us06, kwargs):
+    """trace=False logs only the rows the run reads itself: every result is the same, bit for
+    bit, and range_lap is the trace a traced run keeps (a long merged run, one whose battery
+    ends within the first lap)."""
+    veh = design(legacy=False, **kwargs)
+    traced, lean = (range_run(veh, motors["B"], us06, trace=keep) for keep in (True, False))
+    for f in dataclasses.fields(lon.RangeRun):
+        if f.name != "trace":
+            a, b = getattr(traced, f.name), getattr(lean, f.name)
+            assert a == b or (a != a and b != b), f.name
+    lap = lon.range_lap(veh, motors["B"], us06)
+    for f in dataclasses.fields(lon.Trace):
+        assert np.array_equal(getattr(lap, f.name), getattr(traced.trace, f.name)), f.name
+    assert lean.trace.time.size == 0

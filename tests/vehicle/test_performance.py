@@ -121,16 +121,20 @@ def test_legacy_skidpad_search_that_cannot_converge_fails_cleanly():
 
 def test_corrected_time_step_is_an_input_the_runs_use():
     """corrected_time_step sets the corrected runs' step (the continuous-torque check reads the
-    range run's first lap rather than simulating its own); the final design's range and 0-100
-    at 0.04 s are within C 9's 0.01 % of the 0.02 s default."""
+    range run's sums of its first lap rather than simulating its own; the range run keeps no
+    trace, range_trace is that lap on its own); the final design's range and 0-100 at 0.04 s
+    are within C 9's 0.01 % of the 0.02 s default."""
     default = bevgraph.load(cache=False)
     coarse = bevgraph.load(cache=False).set(corrected_time_step="0.04 s")
     assert default.value("corrected_time_step") == pytest.approx(0.02)
     for model, step in ((default, 0.02), (coarse, 0.04)):
-        for run in ("range_run", "max_run", "continuous_torque_run"):
-            time = model.value(run).trace.time
+        for run in ("range_trace", "max_run"):
+            value = model.value(run)
+            time = getattr(value, "trace", value).time
             assert time[1] - time[0] == pytest.approx(step, rel=1e-12), run
-    assert coarse.value("continuous_torque_run").trace is coarse.value("range_run").trace
+        assert model.value("range_run").time_step == step and model.value("range_run").trace.time.size == 0
+        check, lap = model.value("continuous_torque_run"), model.value("range_run")
+        assert (check.rms_torque, check.rms_speed) == (lap.rms_torque, lap.rms_speed)
     for name in ("range", "accel_0_100", "energy_per_km"):
         assert coarse.value(name) == pytest.approx(default.value(name), rel=1e-4), name
     assert coarse.value("range") != default.value("range")
