@@ -6,9 +6,13 @@ Each run is a fresh ``bevgraph eval --model models/aue881_final.toml`` with an e
 cache (BEVGRAPH_CACHE_DIR). "first run": an empty numba cache too (NUMBA_CACHE_DIR), so every
 kernel the evaluation needs is compiled, as after an install (goal of issue 14: <= 10 s);
 "cold": the kernels compiled by the first run, loaded from disk (goal <= 2 s). Both profiles.
+bevgraph's bytecode is compiled first, as an installed program has it (see docs/performance.md:
+with PYTHONDONTWRITEBYTECODE set, as on the machine the goals are for, every command compiled
+the modules from source, 0.15 s).
 """
 from __future__ import annotations
 
+import compileall
 import os
 import subprocess
 import sys
@@ -34,6 +38,7 @@ def timed_eval(profile: str, numba_cache: Path, tmp: Path) -> float:
 
 
 def main() -> None:
+    compileall.compile_dir(ROOT / "bevgraph", quiet=1)  # the bytecode an installed program has
     print("bevgraph eval of the final design, empty result cache")
     for profile in ("corrected", "legacy"):
         with tempfile.TemporaryDirectory(prefix="bevgraph-startup-") as tmp:

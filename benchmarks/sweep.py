@@ -9,11 +9,13 @@ processes' user + system time: about ``workers`` x wall when the pool stays busy
 The corrected sweep runs at its default step (0.02 s) and at 0.04 s (see docs/performance.md
 for what each gives). ``--reference``: a legacy sweep CSV written before a change; the new one must equal it byte for
 byte. ``--optimize`` also times ``bevgraph optimize`` on the same model (corrected) and checks
-that its best design beats every feasible design of the corrected sweep.
+that its best design beats every feasible design of the corrected sweep. bevgraph's bytecode is
+compiled first, as an installed program has it (see benchmarks/startup.py).
 """
 from __future__ import annotations
 
 import argparse
+import compileall
 import os
 import re
 import resource
@@ -51,6 +53,7 @@ def main() -> None:
     parser.add_argument("--optimize", action="store_true", help="also time the optimiser and check its claim")
     parser.add_argument("--reference", type=Path, help="a legacy sweep CSV the new one must equal")
     args = parser.parse_args()
+    compileall.compile_dir(ROOT / "bevgraph", quiet=1)  # the bytecode an installed program has
     workers = ["--workers", str(args.workers)]
     with tempfile.TemporaryDirectory(prefix="bevgraph-bench-") as tmp:
         tmp = Path(tmp)
