@@ -50,8 +50,11 @@ class Cli(click.Group):
     def invoke(self, ctx: click.Context):
         try:
             return super().invoke(ctx)
-        except (click.ClickException, click.exceptions.Exit, click.Abort, KeyboardInterrupt, BrokenPipeError):
+        except (click.ClickException, click.exceptions.Exit, click.Abort, KeyboardInterrupt):
             raise
+        except BrokenPipeError:  # the reader (e.g. `| head`) has gone: stop quietly (click exits 1 on it)
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            raise click.exceptions.Exit(0) from None
         except BevgraphError as exc:
             if os.environ.get("BEVGRAPH_DEBUG"):
                 raise
@@ -101,6 +104,9 @@ def main(argv: list[str] | None = None) -> None:
     except BrokenPipeError:  # the reader (e.g. `| head`) has gone: stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         sys.exit(0)
+    except OSError as exc:  # writing the output failed outside a command (--version to a full disk)
+        click.echo(f"bevgraph: error: cannot write the output: {exc.strerror or exc}", err=True)
+        sys.exit(1)
 
 
 def run() -> None:
@@ -131,7 +137,10 @@ def run() -> None:
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:
-            stream.flush()
-        except (OSError, ValueError):  # a reader that has gone, a closed stream: nothing to flush to
+            if stream is not None:  # (None: started with the stream closed)
+                stream.flush()
+        except ValueError:  # closed by the program: nothing is waiting
             pass
+        except OSError:  # the output is lost (a full disk): say so as Python's exit does
+            code = 120
     os._exit(code)

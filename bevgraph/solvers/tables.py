@@ -57,6 +57,10 @@ class MotorMap:
                             f"expected {(self.map_torque.size, self.map_speed.size)} (torque x speed)")
         if self.peak_speed.size != self.peak_torque.size or self.peak_speed.size < 2:
             raise TableError(f"motor {self.name}: peak-torque curve needs matching speed and torque columns")
+        for label, axis in (("[map_speed]", self.map_speed), ("[map_torque]", self.map_torque)):
+            if axis.size < 2:  # the look-ups interpolate between two breakpoints of each grid
+                raise TableError(f"motor {self.name}: {label} has {axis.size} breakpoint(s); the efficiency map "
+                                 "needs at least 2 on each grid")
         for label, axis in (("peak speed", self.peak_speed), ("map speed", self.map_speed),
                             ("map torque", self.map_torque)):
             if not np.all(np.diff(axis) > 0):

@@ -197,3 +197,22 @@ def test_the_installed_command_exits_quickly_as_an_exit_would():
                          capture_output=True, text=True, timeout=120, env=buffered)
     assert bad.returncode == 2 and bad.stdout == "atexit ran"
     assert bad.stderr == "bevgraph: error: battery_capacity: -3 kWh is out of range (1 .. 500 kWh)\natexit ran"
+
+
+def test_a_reader_that_goes_away_or_a_full_disk_is_one_line_not_a_traceback():
+    """`bevgraph nodes | head -1` stops quietly with 0 (click exited 1 on the broken pipe);
+    output that cannot be written is one line and a non-zero exit; a closed stdout is no crash."""
+    import shlex
+    import subprocess
+    import sys
+    entry = shlex.quote("from bevgraph.cli import run; run()")
+    python = shlex.quote(sys.executable)
+    piped = subprocess.run(["bash", "-c", f"set -o pipefail; {python} -c {entry} nodes --format json | head -c 10"],
+                           capture_output=True, text=True, timeout=120)
+    assert piped.returncode == 0 and piped.stdout == '[\n  {\n    ' and piped.stderr == ""
+    full = subprocess.run(["bash", "-c", f"{python} -c {entry} --version > /dev/full"], capture_output=True,
+                          text=True, timeout=120)
+    assert full.returncode != 0 and full.stderr == "bevgraph: error: cannot write the output: No space left on device\n"
+    closed = subprocess.run(["bash", "-c", f"{python} -c {entry} --version >&-"], capture_output=True, text=True,
+                            timeout=120)
+    assert closed.returncode == 0 and closed.stderr == ""

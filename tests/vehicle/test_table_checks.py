@@ -53,6 +53,20 @@ def test_negative_peak_torque_is_refused(tmp_path):
         read_motor(path)
 
 
+def test_a_map_grid_of_one_breakpoint_is_refused(tmp_path):
+    """The look-ups interpolate between two breakpoints of each grid: with one they read past
+    the table (found by a review: a map cut to one speed column gave NaN, or a wrong number)."""
+    def keep_first_speed(lines, start):
+        i = lines.index(next(line for line in lines if line.startswith("[map_speed]"))) + 1
+        lines[i] = lines[i].split()[0]  # the map's speeds are one line
+        for k in range(start + 1, len(lines)):  # the efficiency rows: their first column
+            if lines[k].strip():
+                lines[k] = lines[k].split()[0]
+    path = motor_copy(tmp_path, keep_first_speed)
+    with pytest.raises(DataError, match=r"\[map_speed\] has 1 breakpoint\(s\); the efficiency map needs at least 2"):
+        read_motor(path)
+
+
 def test_the_study_maps_pass():  # motor C's map is -0.02 at zero torque, where no power flows
     for name in "ABC":
         read_motor(DATA / "motors" / f"{name}.txt")
