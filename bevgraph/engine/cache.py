@@ -115,6 +115,9 @@ def _is_package_dataclass(value: Any) -> bool:
             and (module == PACKAGE or module.startswith(PACKAGE + ".")))
 
 
+_PLAIN = (type(None), bool, int, str, float)  # what an entry's JSON holds as it is
+
+
 def encode_entry(key: str, value: Any) -> dict[str, np.ndarray]:
     """The npz members of an entry: the JSON document (with the key) and the value's arrays."""
     arrays: list[np.ndarray] = []
@@ -144,7 +147,8 @@ def encode_entry(key: str, value: Any) -> dict[str, np.ndarray]:
         if type(v) is dict:
             if not all(type(k) is str for k in v):
                 raise Unencodable("a dict with keys that are not str")
-            return {"dict": {k: enc(x) for k, x in v.items()}}
+            # (plain values as they are, without a call each: a result row is some 80 of them)
+            return {"dict": {k: x if type(x) in _PLAIN else enc(x) for k, x in v.items()}}
         if _is_package_dataclass(v):
             cls = type(v)
             return {"dataclass": f"{cls.__module__}:{cls.__qualname__}",
