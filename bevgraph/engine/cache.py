@@ -5,7 +5,10 @@ its input values normalised to SI (so ``40 kWh`` and ``40000 Wh`` hit the same e
 
 On disk an entry is one ``.npz`` file (``<folder>/<key[:2]>/<key>.npz``): the value's numpy
 arrays plus a JSON document (stored as a ``uint8`` array) that holds the entry's own key and
-the rest of the value. It is read with ``allow_pickle=False`` and decoded from JSON, so a file
+the rest of the value. An entry whose value holds no array (a result row, a run that keeps no
+trace; empty arrays are written into the document) is the JSON document alone, without the
+zip container, whose writing and reading took two thirds of such an entry's time; its first
+byte, ``{``, tells it from a zip archive. It is read with ``allow_pickle=False`` and decoded from JSON, so a file
 in a shared folder cannot run code in the reader's process. A value is made of None, bool,
 int, float, str, numpy arrays and scalars (not of object dtype), lists, tuples, dicts with str
 keys, and dataclasses defined in this package (stored as ``module:qualname`` and their fields;
@@ -137,6 +140,8 @@ def encode_entry(key: str, value: Any) -> dict[str, np.ndarray]:
         if type(v) is float:
             return v  # json writes repr(v): exact; nan and inf as NaN / Infinity
         if isinstance(v, np.ndarray):
+            if v.size == 0 and not v.dtype.hasobject:  # into the document: no container needed for it
+                return {"empty": [v.dtype.str, list(v.shape)]}
             return {"array": array_ref(v)}
         if isinstance(v, np.generic):
             return {"scalar": array_ref(np.asarray(v))}
@@ -217,6 +222,8 @@ def decode_entry(key: str, members: dict[str, np.ndarray]) -> Any:
         (tag, item), = v.items()
         if tag == "array":
             return array(item)
+        if tag == "empty":
+            return _empty_array(item)
         if tag == "scalar" and array(item).ndim == 0:
             return array(item)[()]
         if tag == "tuple" and isinstance(item, list):
@@ -228,8 +235,23 @@ def decode_entry(key: str, members: dict[str, np.ndarray]) -> Any:
     return dec(document.get("value"))
 
 
+def _empty_array(item: Any) -> np.ndarray:
+    """An empty array written into a document as [dtype, shape]."""
+    if not (isinstance(item, list) and len(item) == 2 and isinstance(item[0], str) and isinstance(item[1], list)
+            and all(type(n) is int and n >= 0 for n in item[1]) and 0 in item[1]):
+        raise CorruptEntry(f"an unknown empty array {item!r:.60}")
+    dtype = np.dtype(item[0])
+    if dtype.hasobject:
+        raise CorruptEntry("an array of Python objects")
+    return np.empty(item[1], dtype=dtype)
+
+
 def _read_entry(path: Path, key: str) -> Any:
     with open(path, "rb") as fh:
+        if fh.read(1) == b"{":  # the JSON document alone: an entry without arrays
+            fh.seek(0)
+            return decode_entry(key, {DOCUMENT: np.frombuffer(fh.read(), dtype=np.uint8)})
+        fh.seek(0)
         loaded = np.load(fh, allow_pickle=False)
         if not isinstance(loaded, np.lib.npyio.NpzFile):
             raise CorruptEntry("not an npz file")
@@ -359,7 +381,10 @@ class ResultCache:
         try:
             fd, tmp = self._temporary(path.parent)
             with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, allow_pickle=False, **members)
+                if len(members) == 1:  # the document alone
+                    fh.write(members[DOCUMENT].tobytes())
+                else:
+                    np.savez(fh, allow_pickle=False, **members)
                 size = fh.tell()
             os.replace(tmp, path)
             self._account(size)

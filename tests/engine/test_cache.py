@@ -187,7 +187,7 @@ def test_swapped_entries_of_two_designs_are_recomputed(tmp_path):
         m.set(battery_capacity=f"{capacity} kWh")
         ranges[capacity] = m.value("range")
         new = [p for p in set(tmp_path.rglob("*.npz")) - before
-               if type(decode_entry(p.stem, dict(np.load(p)))).__name__ == "RangeRun"]
+               if type(cache_module._read_entry(p, p.stem)).__name__ == "RangeRun"]
         files[capacity], = new
     assert ranges[40.0] != ranges[50.0]
     a, b = files[40.0].read_bytes(), files[50.0].read_bytes()
@@ -432,12 +432,37 @@ def test_disk_cache_stays_within_its_budget(tmp_path):
 
 
 def test_an_array_held_twice_is_stored_once_and_comes_back_shared(tmp_path):
-    """A trace of no steps holds one empty array in every field: one member on disk, not nine."""
+    """An array held in several places is one member on disk (and one array when read back)."""
     shared, other = np.arange(3.0), np.arange(3.0)
     value = {"a": shared, "b": (shared, other)}
     assert len(encode_entry(KEY, value)) == 3  # the document, shared, other
     back = round_trip(value)
     assert back["a"] is back["b"][0] and back["b"][1] is not back["a"]
     assert_same(value, back)
+
+
+def test_an_entry_without_arrays_is_its_document_alone(tmp_path):
+    """A result row, or a run that keeps no trace (empty arrays go into the document), is
+    written as the JSON document without the zip container: the same value comes back, and a
+    broken or foreign document is a miss, deleted."""
     from bevgraph.solvers.longitudinal import Trace
-    assert len(encode_entry(KEY, Trace.empty())) == 2
+    row = {"design": 3.0, "range": 194.39, "feasible": False, "error": "", "nothing": None}
+    empty = {"trace": Trace.empty(), "grid": np.zeros((0, 3), dtype=np.int32), "flags": np.array([], dtype=bool)}
+    cache = ResultCache(tmp_path)
+    for key, value in (("a" * 64, row), ("b" * 64, empty)):
+        assert len(encode_entry(key, value)) == 1
+        cache.put(key, value)
+        assert cache._path(key).read_bytes()[:1] == b"{"
+        hit, back = ResultCache(tmp_path).get(key)
+        assert hit
+        assert_same(value, back)
+    back = ResultCache(tmp_path).get("b" * 64)[1]
+    assert back["grid"].shape == (0, 3) and back["grid"].dtype == np.int32 and back["flags"].dtype == bool
+    for text in ('{"format": 1, "key": "' + "c" * 64 + '", "value": {"empty": ["O", [0]]}}',
+                 '{"format": 1, "key": "' + "c" * 64 + '", "value": {"empty": ["<f8", [2]]}}',
+                 '{"format": 1, "key": "' + "d" * 64 + '", "value": 1.0}',  # another key's
+                 '{"format": 1, "key": '):
+        path = cache._path("c" * 64)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+        assert ResultCache(tmp_path).get("c" * 64) == (False, None) and not path.exists(), text
