@@ -8,8 +8,8 @@ arrays plus a JSON document (stored as a ``uint8`` array) that holds the entry's
 the rest of the value. An entry whose value holds no array (a result row, a run that keeps no
 trace; empty arrays are written into the document) is the JSON document alone, without the
 zip container, whose writing and reading took two thirds of such an entry's time; its first
-byte, ``{``, tells it from a zip archive. It is read with ``allow_pickle=False`` and decoded from JSON, so a file
-in a shared folder cannot run code in the reader's process. A value is made of None, bool,
+byte, ``{``, tells it from a zip archive. It is read with ``allow_pickle=False`` and decoded
+from JSON, so a file in a shared folder cannot run code in the reader's process. A value is made of None, bool,
 int, float, str, numpy arrays and scalars (not of object dtype), lists, tuples, dicts with str
 keys, and dataclasses defined in this package (stored as ``module:qualname`` and their fields;
 only such classes, of modules already imported, are rebuilt). A value of any other type is
