@@ -9,10 +9,11 @@ the rest of the value. An entry whose value holds no array (a result row, a run 
 trace; empty arrays are written into the document) is the JSON document alone, without the
 zip container, whose writing and reading took two thirds of such an entry's time; its first
 byte, ``{``, tells it from a zip archive. It is read with ``allow_pickle=False`` and decoded
-from JSON, so a file in a shared folder cannot run code in the reader's process. A value is made of None, bool,
-int, float, str, numpy arrays and scalars (not of object dtype), lists, tuples, dicts with str
-keys, and dataclasses defined in this package (stored as ``module:qualname`` and their fields;
-only such classes, of modules already imported, are rebuilt). A value of any other type is
+from JSON, so a file in a shared folder cannot run code in the reader's process. A value is
+made of None, bool, int, float, str, numpy arrays and scalars (not of object dtype), lists,
+tuples, dicts with str keys, and dataclasses defined in this package (stored as
+``module:qualname`` and their fields; only such classes, of modules already imported, are
+rebuilt). A value of any other type is
 kept in memory only.
 
 Reading verifies the entry: a file that cannot be decoded, holds another key (copied or
@@ -118,7 +119,7 @@ def _is_package_dataclass(value: Any) -> bool:
             and (module == PACKAGE or module.startswith(PACKAGE + ".")))
 
 
-_PLAIN = (type(None), bool, int, str, float)  # what an entry's JSON holds as it is
+PLAIN_TYPES = (type(None), bool, int, str, float)  # values an entry's JSON holds as they are (no arrays)
 
 
 def encode_entry(key: str, value: Any) -> dict[str, np.ndarray]:
@@ -153,7 +154,7 @@ def encode_entry(key: str, value: Any) -> dict[str, np.ndarray]:
             if not all(type(k) is str for k in v):
                 raise Unencodable("a dict with keys that are not str")
             # (plain values as they are, without a call each: a result row is some 80 of them)
-            return {"dict": {k: x if type(x) in _PLAIN else enc(x) for k, x in v.items()}}
+            return {"dict": {k: x if type(x) in PLAIN_TYPES else enc(x) for k, x in v.items()}}
         if _is_package_dataclass(v):
             cls = type(v)
             return {"dataclass": f"{cls.__module__}:{cls.__qualname__}",

@@ -23,7 +23,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from ..api import load
-from ..engine.cache import ResultCache, cache_key, default_cache_dir
+from ..engine.cache import PLAIN_TYPES, ResultCache, cache_key, default_cache_dir
 from ..engine.errors import BevgraphError, InputError
 from ..engine.model import Model
 
@@ -41,13 +41,10 @@ WORKER_CACHE = "worker default"  # Job.cache_dir: each worker's own default_cach
 _MISSING = object()
 
 
-_SCALARS = {float, bool, int, str, type(None)}
-
-
 def _bytes_left(value: Any, budget: float, depth: int = 0) -> float:
     """budget [bytes] less the numpy arrays a result holds (dataclasses, tuples, lists, dicts; 4
     levels); the count stops once below 0 (a simulation's traces are megabytes)."""
-    if type(value) in _SCALARS:  # (a result row: some seventy of them)
+    if type(value) in PLAIN_TYPES:  # (a result row: some seventy of them)
         return budget
     if isinstance(value, np.ndarray):
         return budget - value.nbytes

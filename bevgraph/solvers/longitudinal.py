@@ -921,7 +921,7 @@ def _repeating_step(out: _Outcome, k_stop: int, e_useful: float) -> int | None:
 def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpolate, full_trace,
            trace: bool = True) -> RangeRun:
     lap_steps = _lap_steps(cycle, time_step)
-    first_lap = (lap_steps or math.ceil(cycle.period / time_step)) + 1  # and the step at its end
+    first_lap = _first_lap_end(cycle, time_step, lap_steps) + 1  # and the step at its end
     if p[_k.CORRECTED]:
         p[_k.RMS_STEPS] = _rms_lap_end(cycle, time_step)
     keep = None if full_trace else (first_lap if trace else 0)
@@ -942,6 +942,12 @@ def _range(p, motor, cycle, time_step, stop_time, periodic, max_steps, interpola
                     steps_flat_out=out.steps_flat_out, near_miss=float(out.state[_k.NEAR_MISS]),
                     near_miss_distance=float(out.state[_k.NEAR_MISS_X]), rms_torque=rms_torque,
                     rms_speed=rms_speed, time_step=float(time_step))
+
+
+def _first_lap_end(cycle: DriveCycle, time_step: float, lap_steps: int | None) -> int:
+    """The step at the end of a range run's first lap, the last its trace keeps: the lap's
+    steps (lap_steps, see _lap_steps), else the first step at or past the period."""
+    return lap_steps or math.ceil(cycle.period / time_step)
 
 
 def _rms_lap_end(cycle: DriveCycle, time_step: float) -> int:
@@ -1044,8 +1050,8 @@ def range_lap(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle,
     row), bit for bit, without the rest of the run: the same steps, stopped there."""
     p = _params(vehicle, motor, time_step, driver=True, cycle=True, corrected=True)
     lap_steps = _lap_steps(cycle, time_step)
-    last = lap_steps or math.ceil(cycle.period / time_step)
-    return _simulate(p, motor, cycle, last, max_steps, lap_steps, jump=False).trace
+    return _simulate(p, motor, cycle, _first_lap_end(cycle, time_step, lap_steps), max_steps, lap_steps,
+                     jump=False).trace
 
 
 def cycle_run(vehicle: Vehicle, motor: MotorMap, cycle: DriveCycle, time_step: float = CORRECTED_TIME_STEP, *,
