@@ -4,8 +4,6 @@ The drivers import lazily, so ``bevgraph eval`` does not pay for pandas or Dask.
 """
 from __future__ import annotations
 
-import contextlib
-import signal
 from pathlib import Path
 
 import click
@@ -14,28 +12,12 @@ from ..engine.cache import default_cache_dir
 from ..engine.errors import InputError
 from ..engine.report import fmt_value
 from ..engine.units import fmt_unit
+from ..explore.interrupts import stopping_on_signals
 from ..explore.recorder import check_writable
 from .options import model_options, no_cache_option, open_model, parse_sets, plural, terminal_width, wrap
 
 def _cache_dir(no_cache: bool):
     return None if no_cache else default_cache_dir()
-
-
-@contextlib.contextmanager
-def _terminate_as_interrupt():
-    """While a long run goes, SIGTERM stops it like Ctrl-C: workers stopped, rows written so far kept."""
-    def handler(signum, frame):
-        raise KeyboardInterrupt
-
-    try:
-        previous = signal.signal(signal.SIGTERM, handler)
-    except ValueError:  # not the main thread: leave signals alone
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def parallel_options(fn):
@@ -74,7 +56,7 @@ def register(group: click.Group) -> None:
         job = Job.create(model, m.profile, parse_sets(sets), _cache_dir(no_cache), skip_infeasible)
         out = Path(out or f"{m.name}-{m.profile}-sweep.csv")
         try:
-            with _terminate_as_interrupt():
+            with stopping_on_signals():
                 result = run_sweep(m, job, axes, out, workers=workers or default_workers(), scheduler=scheduler,
                                    resume=resume, overwrite=overwrite)
         except KeyboardInterrupt:
@@ -197,7 +179,7 @@ def register(group: click.Group) -> None:
                            rail_width, rail_aspect, rail_thickness, split([battery_splits]))
         job = Job.create(model, m.profile, parse_sets(sets), _cache_dir(no_cache))
         try:
-            with _terminate_as_interrupt():
+            with stopping_on_signals():
                 res = run_optimize(m, job, space, seed=seed, screen=screen, maxfev=maxfev,
                                    workers=workers or default_workers(), scheduler=scheduler)
         except KeyboardInterrupt:

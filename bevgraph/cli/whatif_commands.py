@@ -11,8 +11,9 @@ import click
 
 from ..engine.cache import default_cache_dir
 from ..engine.errors import InputError
-from .explore_commands import _terminate_as_interrupt, parallel_options
+from ..explore.interrupts import stopping_on_signals
 from ..explore.recorder import check_writable
+from .explore_commands import parallel_options
 from .options import model_options, no_cache_option, open_model, parse_sets, plural, terminal_width, wrap
 
 
@@ -122,7 +123,7 @@ def uncertainty(outputs, model, profile, sets, dists, samples, seed, design, out
     m = open_model(model, profile, sets)
     job = Job.create(model, m.profile, parse_sets(sets), None if no_cache else default_cache_dir())
     try:
-        with _terminate_as_interrupt():
+        with stopping_on_signals():
             result = run(m, list(outputs), list(dists), samples=samples, seed=seed, design=design,
                          workers=workers or default_workers(), scheduler=scheduler, out=out, resume=resume,
                          overwrite=overwrite, job=job)

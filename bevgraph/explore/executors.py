@@ -17,6 +17,7 @@ from typing import Any, Callable, Iterator
 
 from ..engine.cache import positive_from_env
 from ..engine.errors import BevgraphError, InputError
+from . import interrupts
 from .evaluation import evaluate_batch
 
 CONNECT_TIMEOUT = 10.0  # [s] to reach a Dask scheduler
@@ -31,6 +32,7 @@ def _worker_init(parent: int) -> None:
     (killed with -9, it cannot stop them itself)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    interrupts.unblock()  # blocked by the driver across the fork
 
     def watch() -> None:
         while os.getppid() == parent:
@@ -49,6 +51,13 @@ def no_worker_timeout() -> float:
     return positive_from_env(NO_WORKER_ENV, NO_WORKER_TIMEOUT, "seconds")
 
 
+def _batch_result(future) -> list[dict]:
+    try:
+        return future.result()
+    except BrokenProcessPool as exc:
+        raise WorkerError(f"a worker process died ({exc}); the rows written so far are kept") from None
+
+
 class LocalExecutor:
     """Local worker processes (``workers`` > 1), or this process itself."""
 
@@ -59,30 +68,34 @@ class LocalExecutor:
         """``task(job, batch)`` of every batch, yielded as batches finish (all submitted at once)."""
         if self.workers == 1 or len(batches) <= 1:
             for batch in batches:
+                interrupts.check()
                 yield task(job, batch)
             return
         methods = multiprocessing.get_all_start_methods()
         context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-        pool = ProcessPoolExecutor(max_workers=min(self.workers, len(batches)), mp_context=context,
-                                   initializer=_worker_init, initargs=(os.getpid(),))
         finished = False
+        # the calls into concurrent.futures are held sections: an interrupt inside one could
+        # leave a future's lock taken, and the shutdown would wait for it forever
+        with interrupts.held():
+            pool = ProcessPoolExecutor(max_workers=min(self.workers, len(batches)), mp_context=context,
+                                       initializer=_worker_init, initargs=(os.getpid(),))
         try:
-            pending = {pool.submit(task, job, b) for b in batches}
+            with interrupts.held(), interrupts.blocked():  # the first submit forks the workers
+                pending = {pool.submit(task, job, b) for b in batches}
             while pending:
-                # wake up now and then: a blocked wait would hold Ctrl-C / SIGTERM until a batch ends
-                done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
-                for future in done:
-                    try:
-                        result = future.result()
-                    except BrokenProcessPool as exc:
-                        raise WorkerError(f"a worker process died ({exc}); the rows written so far are kept") from None
-                    yield result
+                interrupts.check()
+                with interrupts.held():
+                    # wake up now and then: a blocked wait would hold Ctrl-C / SIGTERM until a batch ends
+                    done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
+                    results = [_batch_result(future) for future in done]
+                yield from results
             finished = True
         finally:
-            if not finished:  # interrupted or failed: do not wait for the running batches
-                for process in list(getattr(pool, "_processes", {}).values()):  # no public API before 3.14
-                    process.terminate()
-            pool.shutdown(wait=True, cancel_futures=True)
+            with interrupts.held():
+                if not finished:  # interrupted or failed: do not wait for the running batches
+                    for process in list(getattr(pool, "_processes", {}).values()):  # no public API before 3.14
+                        process.terminate()
+                pool.shutdown(wait=True, cancel_futures=True)
 
     def close(self) -> None:
         pass
@@ -142,6 +155,7 @@ class DaskExecutor:
                 alone_since = None
                 for future in done:
                     yield self._result(future)
+                interrupts.check()
         finally:
             for f in futures:
                 f.cancel()

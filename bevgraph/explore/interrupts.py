@@ -1,0 +1,91 @@
+"""Ctrl-C and SIGTERM stop a long run at a safe point.
+
+Python raises KeyboardInterrupt wherever the main thread happens to be when a signal comes.
+Two places go wrong: inside ``concurrent.futures`` (a future's lock can be left taken, and the
+pool's shutdown then waits for it forever) and inside a weakref callback or ``__del__`` (the
+exception is printed and dropped, and the run goes on). While :func:`stopping_on_signals` is
+active, SIGINT and SIGTERM mark the run stopped and raise KeyboardInterrupt at once, except
+inside a :func:`held` section, where they only mark it; :func:`check` raises KeyboardInterrupt
+once the run is marked, so the executors, which check between batches, stop at the next safe
+point whether the signal came inside a held section or its exception was dropped. A second
+signal inside a held section raises at once (the way out if a held section ever hangs).
+"""
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+from typing import Iterator
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class _Run:
+    stopped = False  # a signal came since stopping_on_signals began
+    holding = 0  # depth of held() sections
+
+
+_run = _Run()
+
+
+def _on_signal(signum, frame) -> None:
+    first = not _run.stopped
+    _run.stopped = True
+    if not (_run.holding and first):
+        raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def stopping_on_signals() -> Iterator[None]:
+    """SIGINT and SIGTERM stop the run inside (KeyboardInterrupt, see the module); outside the
+    main thread, signals are left alone."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {s: signal.signal(s, _on_signal) for s in SIGNALS}
+    _run.stopped = False
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        _run.stopped = False
+
+
+@contextlib.contextmanager
+def held() -> Iterator[None]:
+    """A section a KeyboardInterrupt must not cut (calls into concurrent.futures): a signal
+    inside only marks the run stopped; :func:`check` after the section raises."""
+    _run.holding += 1
+    try:
+        yield
+    finally:
+        _run.holding -= 1
+
+
+@contextlib.contextmanager
+def blocked() -> Iterator[None]:
+    """SIGINT and SIGTERM wait inside (blocked by the OS, not lost). Processes forked inside
+    start with them blocked, so that none is handled by the parent's handlers they inherit;
+    they call :func:`unblock` once their own handlers are set. A no-op where the OS has no
+    signal masks."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def unblock() -> None:
+    """Let SIGINT and SIGTERM in again (a process started inside :func:`blocked`)."""
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, SIGNALS)
+
+
+def check() -> None:
+    """Raise KeyboardInterrupt if a signal has stopped the run."""
+    if _run.stopped:
+        raise KeyboardInterrupt
