@@ -369,6 +369,11 @@ class RangeRun(_Run):
     rms_speed: float = math.nan
     time_step: float = math.nan
 
+    @property
+    def stop_time(self) -> float:
+        """When the run ended [s]: end_time (the trace, if kept, ends with the first lap)."""
+        return self.end_time
+
 
 @dataclass(frozen=True, eq=False)
 class CycleRun(_Run):

@@ -279,6 +279,7 @@ def test_continuous_torque_check(motors, us06):
     assert ok.ok and ok.margin == pytest.approx(ok.torque_limit - ok.rms_torque)
     lean = range_run(veh, motors["A"], us06, trace=False)
     assert lean.trace.time.size == 0 and lean.time_step == h
+    assert lean.stop_time == lean.end_time > 600.0  # not the (empty) trace's end
     reused = continuous_torque_check(veh, motors["A"], us06, range_run=lean)
     assert (reused.rms_torque, reused.rms_speed) == (ok.rms_torque, ok.rms_speed)
     short = range_run(design(legacy=False, battery_kwh=1.0), motors["A"], us06, trace=False)
