@@ -1,13 +1,18 @@
-"""A first run's compiling on two cores: the lateral kernels in a second process.
+"""A first run's compiling on two cores: most kernels in a second process.
 
 numba compiles every kernel the first time a run needs it (then caches it on disk), one at a
-time. A first evaluation compiles the longitudinal step loop (``run_segment``, about 7 s) and
-then the lateral kernels (the skidpad's steady state and time run, about 2 s). ``start`` sees
-whether neither has a cache entry yet (a first run after an install or a change of the
-kernels) and, if so, compiles the lateral kernels in a background process while this one
-compiles the step loop; by the time the skidpad needs them they are on disk. The process
-writes only numba's cache (its output is discarded), ends by itself, and is best effort: if it
-is late, or numba's cache layout is not the one read here, this process compiles them itself.
+time. A first evaluation compiles the longitudinal step loop (``run_segment``: about 3.5 s of
+its own and 3.4 s for the kernels it calls), the kernels that run after it (``replay_lap`` and
+others, 0.4 s) and the lateral kernels (the skidpad's steady state and time run, about 2 s).
+``start`` sees whether neither the step loop nor the lateral kernels have a cache entry yet (a
+first run after an install or a change of the kernels) and, if so, starts a background process
+that compiles all but the step loop itself: the step loop's callees from the last one it calls
+to the first (the run compiles them from the first, and from where the two meet it loads them
+from disk), then the kernels after it, then the lateral ones. Which kernels, with which argument
+types, is recorded in ``_kernel_signatures`` (``scripts/kernel_signatures.py`` writes it; a
+test checks it is current). The process writes only numba's cache (its output is discarded),
+ends by itself, and is best effort: if it is late, or numba's cache layout is not the one read
+here, this process compiles the kernels itself.
 """
 from __future__ import annotations
 
@@ -15,7 +20,7 @@ import os
 import subprocess
 import sys
 
-_COMPILE = "from bevgraph.solvers.warmup import compile_lateral; compile_lateral()"
+_COMPILE = "from bevgraph.solvers.warmup import compile_kernels; compile_kernels()"
 # (started by a short-lived launcher that this process waits for: the compile is then nobody's
 # child here, and leaves neither a zombie nor a still-running Popen behind)
 _LAUNCH = ("import subprocess, sys; subprocess.Popen([sys.executable, '-c', sys.argv[1]], stdin=subprocess.DEVNULL, "
@@ -38,7 +43,7 @@ def _cold() -> bool:
 
 
 def start() -> None:
-    """On a cold cache, compile the lateral kernels in a background process."""
+    """On a cold cache, compile the kernels in a background process (see the module)."""
     if not sys.executable or not _cold():
         return
     try:
@@ -46,6 +51,20 @@ def start() -> None:
                        stderr=subprocess.DEVNULL, timeout=30, check=False)
     except (OSError, subprocess.SubprocessError):  # no process to spare: compile here, as without it
         pass
+
+
+def compile_kernels() -> None:
+    """Compile (and cache) the kernels a first run needs, but the step loop: its callees last
+    first, then the kernels after it, then the lateral ones. A kernel whose recorded types no
+    longer fit is left to the run (best effort: the background's errors are nobody's)."""
+    from . import _kernel_signatures as recorded, _longitudinal_kernels as kernels
+
+    for name, types in [*reversed(recorded.STEP_LOOP_CALLEES), *recorded.AFTER_STEP_LOOP]:
+        try:
+            getattr(kernels, name).compile(types)
+        except Exception:  # noqa: BLE001 (a stale record: the run compiles this kernel itself)
+            continue
+    compile_lateral()
 
 
 def compile_lateral() -> None:
