@@ -55,6 +55,7 @@ def _batch_result(future) -> list[dict]:
     try:
         return future.result()
     except BrokenProcessPool as exc:
+        interrupts.check()  # the workers died of the driver's signal (SIGTERM to the process group)
         raise WorkerError(f"a worker process died ({exc}); the rows written so far are kept") from None
 
 
@@ -70,7 +71,12 @@ class LocalExecutor:
             for batch in batches:
                 interrupts.check()
                 yield task(job, batch)
+            interrupts.check()
             return
+        with interrupts.stopping_on_ctrl_c():
+            yield from self._run_pool(job, batches, task)
+
+    def _run_pool(self, job: Any, batches: list[list], task: Callable) -> Iterator[list[dict]]:
         methods = multiprocessing.get_all_start_methods()
         context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
         finished = False
@@ -96,6 +102,7 @@ class LocalExecutor:
                     for process in list(getattr(pool, "_processes", {}).values()):  # no public API before 3.14
                         process.terminate()
                 pool.shutdown(wait=True, cancel_futures=True)
+        interrupts.check()  # a signal in the last wait or the shutdown
 
     def close(self) -> None:
         pass
@@ -138,6 +145,7 @@ class DaskExecutor:
         alone_since = None  # when the scheduler was first seen without workers
         try:
             while pending:
+                interrupts.check()
                 try:
                     with self.client.as_current():  # distributed.wait uses the current client
                         done, pending = wait_any(pending, timeout=DASK_POLL, return_when="FIRST_COMPLETED")
@@ -155,7 +163,6 @@ class DaskExecutor:
                 alone_since = None
                 for future in done:
                     yield self._result(future)
-                interrupts.check()
         finally:
             for f in futures:
                 f.cancel()

@@ -21,6 +21,7 @@ SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 class _Run:
+    active = False  # inside stopping_on_signals
     stopped = False  # a signal came since stopping_on_signals began
     holding = 0  # depth of held() sections
 
@@ -36,20 +37,28 @@ def _on_signal(signum, frame) -> None:
 
 
 @contextlib.contextmanager
-def stopping_on_signals() -> Iterator[None]:
-    """SIGINT and SIGTERM stop the run inside (KeyboardInterrupt, see the module); outside the
-    main thread, signals are left alone."""
-    if threading.current_thread() is not threading.main_thread():
+def stopping_on_signals(signals: tuple[int, ...] = SIGNALS) -> Iterator[None]:
+    """``signals`` (SIGINT and SIGTERM) stop the run inside (KeyboardInterrupt, see the module).
+    Outside the main thread, or inside another stopping_on_signals, signals are left alone."""
+    if _run.active or threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = {s: signal.signal(s, _on_signal) for s in SIGNALS}
-    _run.stopped = False
+    previous = {s: signal.signal(s, _on_signal) for s in signals}
+    _run.active, _run.stopped, _run.holding = True, False, 0
     try:
         yield
     finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
-        _run.stopped = False
+        with blocked():  # a second signal now is the previous handlers' (not half-restored ones)
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+            _run.active, _run.stopped, _run.holding = False, False, 0
+
+
+def stopping_on_ctrl_c():
+    """For a run that may have no stopping_on_signals around it (a library caller): Ctrl-C
+    stops it at a safe point too. SIGINT only, whose default handler raises KeyboardInterrupt
+    anyway; SIGTERM keeps its handler."""
+    return stopping_on_signals((signal.SIGINT,))
 
 
 @contextlib.contextmanager

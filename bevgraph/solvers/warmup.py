@@ -42,9 +42,18 @@ def _cold() -> bool:
     return all(_cached(d) is False for d in (_longitudinal_kernels.run_segment, lateral._run, lateral._newton))
 
 
+def _cpus() -> int:
+    """The CPUs this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
 def start() -> None:
-    """On a cold cache, compile the kernels in a background process (see the module)."""
-    if not sys.executable or not _cold():
+    """On a cold cache, compile the kernels in a background process (see the module); not on
+    one CPU, where the two compiles would take turns (a first run 1 s slower)."""
+    if not sys.executable or _cpus() < 2 or not _cold():
         return
     try:
         subprocess.run([sys.executable, "-c", _LAUNCH, _COMPILE], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,

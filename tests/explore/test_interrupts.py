@@ -57,21 +57,51 @@ def test_an_interrupt_dropped_in_a_finaliser_is_raised_at_the_next_check():
             interrupts.check()
 
 
-def _batch(job, batch):
+def _first_batch_signals(job, batch):
+    """A batch of 0.3 s; the first sends the driver a signal (job: its pid and the signal)."""
     if batch == [0]:
-        os.kill(job, signal.SIGTERM)  # the driver (job is its pid), from a worker
+        os.kill(*job)
     time.sleep(0.3)
     return list(batch)
 
 
-def test_local_executor_stops_between_batches_on_a_signal_from_outside():
-    """A SIGTERM while the pool's batches run: no row after it, the workers stopped."""
+def _interrupted_rows(job, batches, task) -> list:
+    """The rows two workers hand over before the run stops with a KeyboardInterrupt."""
     got = []
     with interrupts.stopping_on_signals():
         with pytest.raises(KeyboardInterrupt):
-            for rows in LocalExecutor(2).run(os.getpid(), [[i] for i in range(8)], task=_batch):
+            for rows in LocalExecutor(2).run(job, batches, task=task):
                 got.extend(rows)
+    return got
+
+
+def test_local_executor_stops_between_batches_on_a_signal_from_outside():
+    """A SIGTERM while the pool's batches run: no row after it, the workers stopped."""
+    got = _interrupted_rows((os.getpid(), signal.SIGTERM), [[i] for i in range(8)], _first_batch_signals)
     assert len(got) < 4  # two workers: 8 batches of 0.3 s take 1.2 s, the signal came in the first
+
+
+def _last_batch_signals(job, batch):
+    if batch == [1]:
+        time.sleep(0.1)
+        os.kill(job, signal.SIGTERM)  # while the driver waits for this, the last batch
+        time.sleep(0.03)
+    return list(batch)
+
+
+def test_a_signal_in_the_last_wait_still_stops_the_run():
+    got = _interrupted_rows(os.getpid(), [[0], [1]], _last_batch_signals)
+    assert sorted(got) == [0, 1]  # the rows that came are handed over first
+
+
+def test_ctrl_c_stops_a_library_callers_run_at_a_safe_point():
+    """Without stopping_on_signals (a library caller), the executor takes Ctrl-C itself while
+    its pool runs, and gives SIGINT back to Python's handler after."""
+    with pytest.raises(KeyboardInterrupt):
+        for _ in LocalExecutor(2).run((os.getpid(), signal.SIGINT), [[i] for i in range(8)], task=_first_batch_signals):
+            pass
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
 
 
 def _worker_signals(job, batch):

@@ -109,14 +109,20 @@ def test_a_second_sweep_reads_the_rows_of_the_first(legacy_table, tmp_path, cli,
     assert (tmp_path / "third.csv").read_bytes() == legacy_table.read_bytes()
 
 
-def test_sigterm_stops_a_sweep_cleanly(tmp_path, monkeypatch):
+@pytest.mark.parametrize("to_group", [False, True], ids=["driver", "process group"])
+def test_sigterm_stops_a_sweep_cleanly(tmp_path, monkeypatch, to_group):
+    """SIGTERM to the driver (it stops its workers itself), or to the whole process group as
+    a job scheduler sends it (the workers die of it too: an interrupt, not a failure)."""
     monkeypatch.setenv("BEVGRAPH_CACHE_DIR", str(tmp_path / "cache"))
     out = tmp_path / "stopped.csv"
     proc = _sweep_process(out, "--workers", "2")
     deadline = time.monotonic() + 120
     while _data_rows(out) < 2 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
-    proc.send_signal(signal.SIGTERM)  # the driver only: it stops its workers itself
+    if to_group:
+        os.killpg(proc.pid, signal.SIGTERM)
+    else:
+        proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=30)
     lines = err.decode().strip().splitlines()
     assert proc.returncode == 130 and len(lines) == 1
