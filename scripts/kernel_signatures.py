@@ -12,6 +12,7 @@ run this script).
 """
 from __future__ import annotations
 
+import argparse
 import os
 import subprocess
 import sys
@@ -94,8 +95,11 @@ def record() -> str:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description="Record the kernels a first run compiles (see the module).")
+    parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if the record is not current")
+    check = parser.parse_args().check
     text = record()
-    if "--check" in sys.argv[1:]:
+    if check:
         if not TARGET.is_file() or TARGET.read_text() != text:
             sys.exit(f"{TARGET.relative_to(ROOT)} is not what the current kernels compile: "
                      f"run python scripts/kernel_signatures.py")
